@@ -1,0 +1,253 @@
+"""SceneSpec + Scene meshes -> a loaded Mitsuba scene.
+
+The same loaded scene serves the renderer and the ground-truth ray casts, so
+truth and pixels come from identical geometry. :class:`LoadedScene` keeps the
+map from Mitsuba shape index to our object names and semantic classes
+(``scene.shapes()`` order is not stable between loads, so the map is rebuilt
+from shape ids after every load).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import trimesh
+
+from render.backend import mitsuba
+from scenes.camera import camera_axes_world, camera_centre_world, render_rows
+from scenes.geometry import InstanceGroup, Material, Scene, SceneObject
+from scenes.spec import SceneSpec
+
+FAR_CLIP_M = 1e7
+
+
+@dataclass
+class LoadedScene:
+    """A Mitsuba scene plus what ground truth needs to interpret hits.
+
+    Attributes
+    ----------
+    mi_scene : mitsuba.Scene
+    variant : str
+    shape_names : list of str
+        Our object name for each entry of ``mi_scene.shapes()`` (instances are
+        named by their group).
+    shape_semantics : list of str
+        Semantic class per entry of ``mi_scene.shapes()``.
+    shape_instance_ids : list
+        Per shape: an int (one instance id), a (F,) array (per face), or None.
+    """
+
+    mi_scene: Any
+    variant: str
+    spec: SceneSpec
+    scene: Scene
+    shape_names: list[str] = field(default_factory=list)
+    shape_semantics: list[str] = field(default_factory=list)
+    shape_instance_ids: list[Any] = field(default_factory=list)
+
+
+def sensor_to_world(spec: SceneSpec) -> np.ndarray:
+    """Mitsuba camera-to-world 4x4: columns (left, up, forward, centre).
+
+    Mitsuba's camera frame is x = left, y = up, z = forward (notes/mitsuba.md).
+    """
+    right, down, fwd = camera_axes_world(spec.camera)
+    m = np.eye(4)
+    m[:3, 0] = -right
+    m[:3, 1] = -down
+    m[:3, 2] = fwd
+    m[:3, 3] = camera_centre_world(spec.camera)
+    return m
+
+
+def sensor_dict(spec: SceneSpec, mi, spp: int | None = None) -> dict:
+    cam = spec.camera
+    return {
+        "type": "perspective",
+        "fov": cam.hfov_deg,
+        "fov_axis": "x",
+        "near_clip": 0.01,
+        "far_clip": FAR_CLIP_M,
+        "to_world": mi.ScalarTransform4f(sensor_to_world(spec).tolist()),
+        "film": {
+            "type": "hdrfilm",
+            "width": cam.width_px,
+            "height": render_rows(cam),
+            "pixel_format": "rgb",
+            "rfilter": {"type": "box"},
+        },
+        "sampler": {"type": "independent", "sample_count": spp or spec.render.spp},
+    }
+
+
+def emitter_dict(spec: SceneSpec) -> dict:
+    """Mitsuba ``sunsky``: local frame Z up, ``sun_direction`` towards the sun."""
+    return {
+        "type": "sunsky",
+        "sun_direction": [float(v) for v in spec.sun_direction()],
+        "turbidity": spec.sky.turbidity,
+        "albedo": spec.sky.ground_albedo,
+        "sun_scale": spec.sun.intensity_scale,
+        "sky_scale": spec.sky.intensity_scale,
+        "sun_aperture": spec.sun.angular_diameter_deg,
+    }
+
+
+def bsdf_dict(mat: Material) -> dict:
+    if mat.use_vertex_colors:
+        refl: Any = {"type": "mesh_attribute", "name": "vertex_color"}
+    else:
+        refl = {"type": "rgb", "value": list(mat.rgb)}
+    if mat.kind == "diffuse" or mat.kind == "emitter":
+        inner = {
+            "type": "diffuse",
+            "reflectance": refl
+            if mat.kind == "diffuse"
+            else {"type": "rgb", "value": [0.0, 0.0, 0.0]},
+        }
+        return {"type": "twosided", "bsdf": inner}
+    # plastic / water: smooth or GGX-rough dielectric coat over a diffuse base.
+    bsdf = {
+        "type": "plastic",
+        "int_ior": mat.ior,
+        "ext_ior": 1.0,
+        "diffuse_reflectance": refl,
+        "nonlinear": False,
+    }
+    if mat.roughness > 0.0:
+        bsdf.update({"type": "roughplastic", "distribution": "ggx", "alpha": mat.roughness})
+    return bsdf if mat.kind == "water" else {"type": "twosided", "bsdf": bsdf}
+
+
+def mesh_shape(mi, obj: SceneObject, shape_id: str):
+    """A ``mitsuba.Mesh`` built in memory from a trimesh (no files)."""
+    v = np.ascontiguousarray(obj.mesh.vertices, dtype=np.float32)
+    f = np.ascontiguousarray(obj.mesh.faces, dtype=np.uint32)
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(bsdf_dict(obj.material))
+    if obj.material.kind == "emitter":
+        props["emitter"] = mi.load_dict(
+            {
+                "type": "area",
+                "radiance": {
+                    "type": "rgb",
+                    "value": [c * obj.material.radiance for c in obj.material.rgb],
+                },
+            }
+        )
+    mesh = mi.Mesh(
+        shape_id, len(v), len(f), props=props, has_vertex_normals=False, has_vertex_texcoords=False
+    )
+    if obj.material.use_vertex_colors:
+        if obj.vertex_colors is None:
+            raise ValueError(f"{obj.name}: material uses vertex colours but none are given")
+        mesh.add_attribute("vertex_color", 3, np.asarray(obj.vertex_colors, np.float32).ravel())
+    params = mi.traverse(mesh)
+    params["vertex_positions"] = type(params["vertex_positions"])(v.ravel())
+    params["faces"] = type(params["faces"])(f.ravel())
+    params.update()
+    return mesh
+
+
+INSTANCING_MIN_TRIANGLES = 3_000_000
+
+
+def use_instancing(spec: SceneSpec, scene: Scene) -> bool:
+    """Whether tree groups become shapegroup instances (see ``RenderSpec.instancing``)."""
+    mode = spec.render.instancing
+    if mode != "auto":
+        return mode == "always"
+    n = sum(len(g.transforms) * sum(len(p.mesh.faces) for p in g.prototypes) for g in scene.groups)
+    return n > INSTANCING_MIN_TRIANGLES
+
+
+def flatten_group_prototype(group: InstanceGroup, proto: SceneObject) -> SceneObject:
+    """All copies of one prototype merged into a world-space mesh (per-face instance ids)."""
+    n_f = len(proto.mesh.faces)
+    meshes = [proto.mesh.copy().apply_transform(xf) for xf in group.transforms]
+    vc = None
+    if proto.vertex_colors is not None:
+        vc = np.tile(proto.vertex_colors, (len(group.transforms), 1))
+    return SceneObject(
+        f"{group.name}/{proto.name}",
+        trimesh.util.concatenate(meshes),
+        proto.semantic,
+        proto.material,
+        vc,
+        np.repeat(group.instance_ids, n_f),
+    )
+
+
+def scene_dict(
+    spec: SceneSpec, scene: Scene, mi, spp: int | None = None, integrator: dict | None = None
+) -> dict:
+    """The Mitsuba scene dict (shapes already instantiated)."""
+    d: dict[str, Any] = {
+        "type": "scene",
+        "integrator": integrator
+        or {"type": "path", "max_depth": spec.render.max_depth, "hide_emitters": False},
+        "sensor": sensor_dict(spec, mi, spp),
+        "sky": emitter_dict(spec),
+    }
+    for obj in scene.objects:
+        d[obj.name] = mesh_shape(mi, obj, obj.name)
+    for g in scene.groups:
+        if not use_instancing(spec, scene):
+            for p in g.prototypes:
+                flat = flatten_group_prototype(g, p)
+                d[flat.name] = mesh_shape(mi, flat, flat.name)
+            continue
+        group: dict[str, Any] = {"type": "shapegroup"}
+        for p in g.prototypes:
+            group[p.name] = mesh_shape(mi, p, f"{g.name}/{p.name}")
+        d[g.name] = group
+        for k, xf in enumerate(g.transforms):
+            d[f"{g.name}#{k}"] = {
+                "type": "instance",
+                "shapegroup": {"type": "ref", "id": g.name},
+                "to_world": mi.ScalarTransform4f(xf.tolist()),
+            }
+    return d
+
+
+def load_scene(
+    spec: SceneSpec,
+    scene: Scene,
+    variant: str | None = None,
+    spp: int | None = None,
+    integrator: dict | None = None,
+) -> LoadedScene:
+    """Load ``scene`` into Mitsuba and index its shapes."""
+    mi = mitsuba(variant)
+    mi_scene = mi.load_dict(scene_dict(spec, scene, mi, spp, integrator))
+    loaded = LoadedScene(mi_scene, mi.variant(), spec, scene)
+    semantic = {o.name: o.semantic for o in scene.objects}
+    instance_of_obj: dict[str, Any] = {o.name: o.face_instance_ids for o in scene.objects}
+    if not use_instancing(spec, scene):
+        for g in scene.groups:
+            for p in g.prototypes:
+                semantic[f"{g.name}/{p.name}"] = p.semantic
+                instance_of_obj[f"{g.name}/{p.name}"] = np.repeat(g.instance_ids, len(p.mesh.faces))
+    groups = {g.name: g for g in scene.groups}
+    for shape in mi_scene.shapes():
+        sid = shape.id()
+        if "#" in sid:
+            gname, k = sid.split("#")
+            g = groups[gname]
+            loaded.shape_names.append(gname)
+            loaded.shape_semantics.append(g.prototypes[0].semantic)
+            loaded.shape_instance_ids.append(int(g.instance_ids[int(k)]))
+        else:
+            loaded.shape_names.append(sid)
+            loaded.shape_semantics.append(semantic.get(sid, "unknown"))
+            loaded.shape_instance_ids.append(instance_of_obj.get(sid))
+    return loaded
+
+
+def sun_half_angle_cos(spec: SceneSpec) -> float:
+    """cos of the sun disk's angular radius, as used by the emitter."""
+    return math.cos(math.radians(spec.sun.angular_diameter_deg / 2.0))

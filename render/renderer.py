@@ -1,0 +1,82 @@
+"""One spec -> one image: build the scene, load it into Mitsuba, render, sense.
+
+This module knows nothing of datasets or ground truth; :mod:`sweeps` calls it
+and hands the same :class:`~render.mitsuba_scene.LoadedScene` to
+:mod:`groundtruth`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from render.backend import mitsuba
+from render.mitsuba_scene import LoadedScene, load_scene
+from render.sensor import SensorOutput, apply_sensor
+from scenes.build import build_scene
+from scenes.camera import render_rows
+from scenes.geometry import Scene
+from scenes.spec import SceneSpec
+
+
+@dataclass
+class RenderResult:
+    """Linear radiance, the 8-bit sensor image, and how they were made."""
+
+    radiance: np.ndarray
+    image: np.ndarray
+    exposure: float
+    metered_luminance: float
+    variant: str
+    loaded: LoadedScene
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+
+def render_radiance(
+    loaded: LoadedScene, spp: int | None = None, seed: int | None = None
+) -> np.ndarray:
+    """Path-trace the loaded scene; (H, W, 3) float32 linear radiance.
+
+    The sampler seed defaults to :meth:`SceneSpec.render_seed`, so the same
+    spec (and variant) gives bit-identical radiance (box filter). Non-square
+    pixels: the square-pixel film is area-averaged to the output rows.
+    """
+    mi = mitsuba(loaded.variant)
+    cam = loaded.spec.camera
+    img = mi.render(
+        loaded.mi_scene,
+        spp=spp or loaded.spec.render.spp,
+        seed=loaded.spec.render_seed() if seed is None else seed,
+    )
+    rad = np.array(img, dtype=np.float32).reshape(render_rows(cam), cam.width_px, -1)[..., :3]
+    if rad.shape[0] != cam.height_px:
+        rad = cv2.resize(rad, (cam.width_px, cam.height_px), interpolation=cv2.INTER_AREA)
+    return np.ascontiguousarray(rad)
+
+
+def sense(spec: SceneSpec, radiance: np.ndarray) -> SensorOutput:
+    """The sensor pipeline with the spec's settings and noise stream."""
+    return apply_sensor(radiance, spec.sensor, spec.rng("sensor"))
+
+
+def render_spec(
+    spec: SceneSpec, variant: str | None = None, scene: Scene | None = None
+) -> RenderResult:
+    """Build, load and render ``spec``; the loaded scene is kept for ground truth."""
+    timings = {}
+    t0 = time.perf_counter()
+    scene = scene if scene is not None else build_scene(spec)
+    t1 = time.perf_counter()
+    loaded = load_scene(spec, scene, variant)
+    t2 = time.perf_counter()
+    radiance = render_radiance(loaded)
+    t3 = time.perf_counter()
+    out = sense(spec, radiance)
+    t4 = time.perf_counter()
+    timings.update(build=t1 - t0, load=t2 - t1, render=t3 - t2, sensor=t4 - t3)
+    return RenderResult(
+        radiance, out.image, out.exposure, out.metered_luminance, loaded.variant, loaded, timings
+    )

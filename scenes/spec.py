@@ -1,0 +1,275 @@
+"""SceneSpec: the complete, JSON-round-trippable description of one sample.
+
+A spec holds everything needed to reproduce a rendered sample byte for byte
+(given the same Mitsuba variant): camera, sun, sky, water, scene content
+(preset + parameters), render quality, sensor pipeline and the seed from
+which every random choice is drawn.
+
+Conventions (DESIGN.md): world in metres, right-handed, Z up, mean water plane
+z = 0; the camera looks along +Y at heading 0. Sun azimuth is measured from
+the camera heading, clockwise seen from above: 0 = sun straight ahead
+(backlight), 90 = sun to the right, 180 = sun behind the camera (front-lit).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from scenes.validation import SpecError, bounded, check_fields, choice, from_data, to_data
+
+SCHEMA_VERSION = 1
+CONVENTIONS_VERSION = "shoreline-conventions/1"
+
+#: Named random streams; each consumer draws from its own generator so that
+#: adding draws in one place never shifts another (see :func:`SceneSpec.rng`).
+RNG_STREAMS = {"content": 1, "sensor": 2, "water": 3}
+
+
+class _Checked:
+    """Mixin: validate all fields (types, ranges, choices) on construction."""
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+
+
+@dataclass(frozen=True)
+class CameraSpec(_Checked):
+    """The USV camera: intrinsics (VS250DH defaults, paper Table 2) and mount.
+
+    FOV and resolution shape the image and are authoritative; the 20 mm focal
+    length is recorded as metadata only (DESIGN.md).
+    """
+
+    model: str = "VS250DH"
+    width_px: int = bounded(704, 8, 8192, "image width")
+    height_px: int = bounded(288, 8, 8192, "image height")
+    hfov_deg: float = bounded(49.3, 1.0, 170.0, "horizontal field of view")
+    focal_length_mm: float = bounded(20.0, 0.1, 2000.0, "metadata only")
+    pixel_aspect: float = bounded(
+        1.0, 0.25, 4.0, "pixel height / pixel width; 1 = square, ~1.833 = 704x288 PAL field"
+    )
+    height_m: float = bounded(1.0, 0.05, 200.0, "mount height above the mean water plane")
+    pitch_deg: float = bounded(0.0, -80.0, 80.0, "positive = optical axis above the horizon")
+    roll_deg: float = bounded(0.0, -60.0, 60.0, "positive = right (starboard) side down")
+    heading_deg: float = bounded(0.0, -360.0, 360.0, "clockwise from +Y seen from above")
+    x_m: float = bounded(0.0, -1e5, 1e5)
+    y_m: float = bounded(0.0, -1e5, 1e5)
+
+
+@dataclass(frozen=True)
+class SunSpec(_Checked):
+    """The sun: angles relative to the camera heading and the disk's size."""
+
+    elevation_deg: float = bounded(30.0, -5.0, 90.0, "above the horizon")
+    azimuth_deg: float = bounded(
+        40.0, -360.0, 360.0, "from the camera heading, clockwise from above; 0 = backlight"
+    )
+    angular_diameter_deg: float = bounded(0.5358, 0.05, 5.0, "Mitsuba sunsky default aperture")
+    intensity_scale: float = bounded(1.0, 0.0, 100.0, "sunsky sun_scale")
+
+
+@dataclass(frozen=True)
+class SkySpec(_Checked):
+    """The Hosek-Wilkie sky of Mitsuba's ``sunsky`` emitter."""
+
+    turbidity: float = bounded(3.0, 1.0, 10.0, "atmospheric turbidity")
+    ground_albedo: float = bounded(0.3, 0.0, 1.0, "albedo used by the sky model")
+    intensity_scale: float = bounded(1.0, 0.0, 100.0, "sunsky sky_scale")
+
+
+@dataclass(frozen=True)
+class WaterSpec(_Checked):
+    """A Fresnel-coated turbid water body (smooth dielectric coat, dark base)."""
+
+    ior: float = bounded(1.333, 1.0, 2.0, "index of refraction of the coat")
+    body_rgb: tuple[float, float, float] = (0.035, 0.05, 0.045)
+    roughness: float = bounded(0.0, 0.0, 1.0, "GGX alpha of the coat; 0 = mirror")
+    extent_m: float = bounded(20000.0, 100.0, 1e6, "half-size of the water plane")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for i, c in enumerate(self.body_rgb):
+            if not 0.0 <= c <= 1.0:
+                raise SpecError(f"body_rgb[{i}]: {c!r} is outside [0, 1]")
+
+
+@dataclass(frozen=True)
+class ContentSpec(_Checked):
+    """Which procedural preset builds the scene, and its parameters.
+
+    ``params`` is validated against the preset's own parameter dataclass and
+    stored complete (defaults filled in), so the spec alone reproduces it.
+    """
+
+    preset: str = "lake"
+    params: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        from scenes.presets import get_preset, preset_names
+
+        if self.preset not in preset_names():
+            raise SpecError(f"preset: {self.preset!r} is not one of {', '.join(preset_names())}")
+        params_cls = get_preset(self.preset).params_cls
+        parsed = from_data(params_cls, self.params, "params")
+        object.__setattr__(self, "params", to_data(parsed))
+
+    def parsed_params(self) -> Any:
+        """The parameters as the preset's frozen dataclass."""
+        from scenes.presets import get_preset
+
+        return from_data(get_preset(self.preset).params_cls, self.params, "params")
+
+
+@dataclass(frozen=True)
+class RenderSpec(_Checked):
+    """Render quality (Mitsuba path tracer, box reconstruction filter)."""
+
+    spp: int = bounded(32, 1, 65536, "samples per pixel")
+    max_depth: int = bounded(4, 1, 64, "path length (camera ray + bounces); 4 = two indirect")
+    instancing: str = choice(
+        "auto",
+        ("auto", "always", "never"),
+        "Mitsuba shapegroup instancing for tree groups; auto = only when the flattened "
+        "meshes would exceed 3 M triangles (flat meshes render ~4x faster with llvm here)",
+    )
+
+
+@dataclass(frozen=True)
+class SensorSpec(_Checked):
+    """Linear radiance -> 8-bit camera output (see :mod:`render.sensor`)."""
+
+    auto_exposure: bool = True
+    exposure_target: float = bounded(0.15, 0.01, 1.0, "linear level the metered value maps to")
+    metering_clip_percentile: float = bounded(
+        99.0, 50.0, 100.0, "luminance above this percentile is clipped before metering"
+    )
+    ev_bias: float = bounded(0.0, -8.0, 8.0, "exposure compensation in stops")
+    manual_exposure: float = bounded(1.0, 1e-6, 1e6, "radiance scale when auto_exposure is off")
+    read_noise_dn: float = bounded(0.6, 0.0, 50.0, "Gaussian read noise std, 8-bit DN")
+    shot_noise_gain: float = bounded(0.05, 0.0, 10.0, "shot-noise variance per DN of signal")
+    blur_sigma_px: float = bounded(0.0, 0.0, 10.0, "deterministic optical blur (Gaussian)")
+
+
+@dataclass(frozen=True)
+class SceneSpec(_Checked):
+    """Everything that defines one sample. Frozen; exact JSON round trip."""
+
+    seed: int = bounded(0, 0, 2**32 - 1, "seeds every random choice")
+    camera: CameraSpec = field(default_factory=CameraSpec)
+    sun: SunSpec = field(default_factory=SunSpec)
+    sky: SkySpec = field(default_factory=SkySpec)
+    water: WaterSpec = field(default_factory=WaterSpec)
+    content: ContentSpec = field(default_factory=ContentSpec)
+    render: RenderSpec = field(default_factory=RenderSpec)
+    sensor: SensorSpec = field(default_factory=SensorSpec)
+    schema_version: int = bounded(SCHEMA_VERSION, SCHEMA_VERSION, SCHEMA_VERSION)
+
+    # -- serialisation -------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready dict (tuples as lists)."""
+        return to_data(self)
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """JSON text; a ``derived`` block (sun vector) is added for readers."""
+        data = self.to_dict()
+        data["derived"] = {"sun_direction_world": [float(v) for v in self.sun_direction()]}
+        return json.dumps(data, indent=indent, sort_keys=False)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SceneSpec:
+        """Validate and build a spec; raises :class:`SpecError` naming the field."""
+        if not isinstance(data, dict):
+            raise SpecError(f"spec: expected an object, got {type(data).__name__}")
+        data = {k: v for k, v in data.items() if k != "derived"}
+        return from_data(cls, data)
+
+    @classmethod
+    def from_json(cls, text: str) -> SceneSpec:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise SpecError(f"spec: not valid JSON ({err})") from None
+        return cls.from_dict(data)
+
+    def replace(self, **changes: Any) -> SceneSpec:
+        """A copy with dotted-path changes, e.g. ``replace(**{"sun.elevation_deg": 5})``."""
+        return replace_path(self, changes)
+
+    # -- derived quantities -------------------------------------------
+    def content_hash(self) -> str:
+        """SHA-256 (hex, 16 chars) of the canonical JSON of the spec."""
+        canon = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(canon.encode()).hexdigest()[:16]
+
+    def render_seed(self) -> int:
+        """32-bit Mitsuba sampler seed derived from the whole spec."""
+        return int(self.content_hash()[:8], 16)
+
+    def rng(self, stream: str) -> np.random.Generator:
+        """An independent generator for one named consumer, seeded from ``seed``."""
+        return np.random.default_rng(np.random.SeedSequence([self.seed, RNG_STREAMS[stream]]))
+
+    def sun_direction(self) -> np.ndarray:
+        """Unit vector towards the sun in world coordinates, shape (3,)."""
+        return sun_direction_world(
+            self.sun.elevation_deg, self.sun.azimuth_deg, self.camera.heading_deg
+        )
+
+
+def sun_direction_world(elevation_deg: float, azimuth_deg: float, heading_deg: float) -> np.ndarray:
+    """Unit vector towards the sun (world, Z up) from angles relative to the heading.
+
+    Azimuths are compass-like: clockwise seen from above, 0 along +Y.
+
+    Examples
+    --------
+    >>> sun_direction_world(0.0, 0.0, 0.0).round(6).tolist()
+    [0.0, 1.0, 0.0]
+    >>> sun_direction_world(0.0, 90.0, 0.0).round(6).tolist()
+    [1.0, 0.0, 0.0]
+    """
+    el = math.radians(elevation_deg)
+    az = math.radians(azimuth_deg + heading_deg)
+    return np.array([math.cos(el) * math.sin(az), math.cos(el) * math.cos(az), math.sin(el)])
+
+
+def replace_path(obj: Any, changes: dict[str, Any]) -> Any:
+    """Apply dotted-path field changes to nested frozen dataclasses.
+
+    Values are validated as if they came from JSON. ``content.params.x``
+    reaches into the preset parameters.
+    """
+    data = to_data(obj)
+    for path, value in changes.items():
+        node = data
+        keys = path.split(".")
+        for k in keys[:-1]:
+            if not isinstance(node, dict) or k not in node:
+                raise SpecError(f"{path}: unknown field")
+            node = node[k]
+        if not isinstance(node, dict) or (keys[-1] not in node and keys[-2:-1] != ["params"]):
+            raise SpecError(f"{path}: unknown field")
+        node[keys[-1]] = to_data(value)
+    if isinstance(obj, SceneSpec):
+        return SceneSpec.from_dict(data)
+    return from_data(type(obj), data)
+
+
+def spec_field_names(cls: type = SceneSpec, prefix: str = "") -> list[str]:
+    """Dotted names of all leaf fields (for CLI help and sweeps)."""
+    names = []
+    for f in dataclasses.fields(cls):
+        tp = f.default_factory if f.default_factory is not dataclasses.MISSING else None
+        if tp is not None and dataclasses.is_dataclass(tp):
+            names += spec_field_names(tp, f"{prefix}{f.name}.")
+        else:
+            names.append(prefix + f.name)
+    return names

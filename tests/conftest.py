@@ -1,0 +1,29 @@
+"""Shared fixtures: Mitsuba variants set per test, tiny specs and scenes."""
+
+from __future__ import annotations
+
+import pytest
+
+from render.backend import BackendError, find_libllvm, mitsuba
+
+VARIANTS = ["llvm_ad_rgb", "scalar_rgb"]
+
+
+def _available(variant: str) -> bool:
+    return variant != "llvm_ad_rgb" or find_libllvm() is not None
+
+
+@pytest.fixture(params=VARIANTS)
+def variant(request) -> str:
+    """Each test using this runs once per CPU variant, with that variant set."""
+    name = request.param
+    if not _available(name):
+        pytest.skip("no libLLVM >= 16 on this machine (make installs Debian's libllvm19)")
+    try:
+        mitsuba(name)
+    except BackendError as err:  # pragma: no cover - environment problem
+        pytest.fail(str(err))
+    yield name
+
+
+TINY = {"camera": {"width_px": 88, "height_px": 36}, "render": {"spp": 4}}
