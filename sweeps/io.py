@@ -94,4 +94,5 @@ def read_exr(path: str | os.PathLike) -> np.ndarray:
     from render.backend import mitsuba
 
     mi = mitsuba()
-    return np.array(mi.Bitmap(str(path)), dtype=np.float32)
+    arr = np.array(mi.Bitmap(str(path)), dtype=np.float32)
+    return arr[..., None] if arr.ndim == 2 else arr

@@ -79,6 +79,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/dataset", help="dataset folder (default: out/dataset)")
     p.add_argument("--spec", default=None, metavar="FILE", help="base SceneSpec JSON")
     p.add_argument(
+        "--no-groundtruth",
+        action="store_true",
+        help="skip waterline/labels/shadow ground truth (render only)",
+    )
+    p.add_argument(
+        "--sun-samples",
+        type=int,
+        default=64,
+        metavar="N",
+        help="sun-disk shadow rays per pixel for the shadow truth (default: 64)",
+    )
+    p.add_argument(
         "--set",
         action="append",
         default=[],
@@ -148,6 +160,8 @@ def run(args: argparse.Namespace) -> int:
     from sweeps.sample import produce_rendered
 
     specs = make_specs(args)
+    if not 1 <= args.sun_samples <= 4096:
+        fail(f"--sun-samples: {args.sun_samples} is outside [1, 4096]")
     if args.dry_run:
         for spec in specs:
             print(sample_id(spec))
@@ -174,7 +188,12 @@ def run(args: argparse.Namespace) -> int:
         )
         for spec in bar:
             bar.set_postfix_str(sample_id(spec)[:40])
-            writer.write(spec, lambda s, folder: produce_rendered(s, folder, variant))
+            writer.write(
+                spec,
+                lambda s, folder: produce_rendered(
+                    s, folder, variant, not args.no_groundtruth, args.sun_samples
+                ),
+            )
         bar.close()
         if todo:
             dt = time.perf_counter() - t0

@@ -6,6 +6,12 @@ import platform
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from groundtruth.compute import GroundTruth, compute_groundtruth
+from groundtruth.labels import label_legend
+from groundtruth.overlay import groundtruth_overlay
+from groundtruth.shadows import SHADOW_CLASSES
 from render.renderer import RenderResult, render_spec
 from scenes.camera import camera_metadata
 from scenes.spec import CONVENTIONS_VERSION, SceneSpec
@@ -17,6 +23,16 @@ SAMPLE_FILES = {
     "spec": "spec.json",
     "camera": "camera.json",
     "sample": "sample.json",
+}
+TRUTH_FILES = {
+    "waterline": "waterline.json",
+    "labels": "labels.png",
+    "labels_mastr": "labels_mastr.png",
+    "instances": "instances.png",
+    "legend": "labels.json",
+    "shadow": "shadow.png",
+    "sun_visibility": "sun_visibility.exr",
+    "overlay": "overlay.png",
 }
 
 
@@ -52,7 +68,55 @@ def write_render(result: RenderResult, folder: Path) -> dict[str, Any]:
     return {"variant": result.variant, "files": dict(SAMPLE_FILES), "timings_s": info["timings_s"]}
 
 
-def produce_rendered(spec: SceneSpec, folder: Path, variant: str | None = None) -> dict[str, Any]:
-    """Render ``spec`` and write the sample into ``folder``."""
+def write_truth(
+    truth: GroundTruth, result: RenderResult, folder: Path, sun_samples: int
+) -> dict[str, Any]:
+    """Write waterline, labels, shadows and the overlay; return manifest fields."""
+    wl = truth.waterline.to_json()
+    wl.update(
+        {
+            "conventions_version": CONVENTIONS_VERSION,
+            "x": "column j is at x = j + 0.5; y is the continuous row (origin: top-left corner)",
+            "method": "bisection on camera rays in the rendered scene, bracket < 1e-4 px",
+            "analytic_check": truth.analytic_check(),
+        }
+    )
+    atomic_write_json(folder / TRUTH_FILES["waterline"], wl)
+    write_png(folder / TRUTH_FILES["labels"], truth.labels)
+    write_png(folder / TRUTH_FILES["labels_mastr"], truth.labels_mastr)
+    write_png(folder / TRUTH_FILES["instances"], truth.instances)
+    legend = label_legend()
+    legend["shadow.png"] = dict(SHADOW_CLASSES)
+    legend["sun_visibility.exr"] = (
+        f"visible fraction of the sun disk ({sun_samples} stratified "
+        "samples); 0 on self-shadow; NaN on sky"
+    )
+    atomic_write_json(folder / TRUTH_FILES["legend"], legend)
+    write_png(folder / TRUTH_FILES["shadow"], truth.shadow)
+    write_exr(folder / TRUTH_FILES["sun_visibility"], truth.sun_visibility)
+    write_png(
+        folder / TRUTH_FILES["overlay"],
+        groundtruth_overlay(result.image, truth.waterline.y, truth.shadow),
+    )
+    y = truth.waterline.y
+    return {
+        "truth_files": dict(TRUTH_FILES),
+        "waterline_columns": int(np.isfinite(y).sum()),
+        "timings_truth_s": {k: round(v, 4) for k, v in truth.timings_s.items()},
+    }
+
+
+def produce_rendered(
+    spec: SceneSpec,
+    folder: Path,
+    variant: str | None = None,
+    groundtruth: bool = True,
+    sun_samples: int = 64,
+) -> dict[str, Any]:
+    """Render ``spec`` (and by default compute its ground truth) into ``folder``."""
     result = render_spec(spec, variant)
-    return write_render(result, folder)
+    entry = write_render(result, folder)
+    if groundtruth:
+        truth = compute_groundtruth(result.loaded, sun_samples)
+        entry.update(write_truth(truth, result, folder, sun_samples))
+    return entry

@@ -56,7 +56,15 @@ def test_renders_the_product_and_writes_a_dataset(tmp_path, capsys):
     for e in entries:
         folder = out / e["path"]
         assert e["status"] == "complete"
-        assert sorted(os.listdir(folder)) == sorted(e["files"].values())
+        expected = {*e["files"].values(), *e["truth_files"].values()}
+        assert set(os.listdir(folder)) == expected
+        wl = json.loads((folder / "waterline.json").read_text())
+        assert len(wl["y"]) == 88 and len(wl["kind"]) == 88
+        assert all(k == "wall" for k in wl["kind"])  # the calibration wall spans the view
+        labels = read_png(folder / "labels.png")
+        assert labels.shape == (36, 88) and set(np.unique(labels)) <= {1, 2, 11}
+        assert read_png(folder / "shadow.png").shape == (36, 88)
+        assert read_png(folder / "overlay.png").shape == (36, 88, 3)
         img = read_png(folder / "image.png")
         assert img.shape == (36, 88, 3) and img.dtype == np.uint8
         assert read_exr(folder / "radiance.exr").shape == (36, 88, 3)
@@ -66,6 +74,17 @@ def test_renders_the_product_and_writes_a_dataset(tmp_path, capsys):
         assert np.allclose(cam["K"], intrinsics(spec.camera))
         assert cam["width"] == 88 and cam["height"] == 36
         assert np.isclose(np.linalg.norm(cam["sun"]["direction_world"]), 1.0)
+
+
+def test_no_groundtruth_writes_render_files_only(tmp_path, capsys):
+    out = tmp_path / "ds"
+    code, _, err = run(
+        capsys, "--scene", "calibration", "--no-groundtruth", "--out", str(out), *TINY
+    )
+    assert code == 0, err
+    (entry,) = read_manifest(out)
+    assert set(os.listdir(out / entry["path"])) == set(entry["files"].values())
+    assert "truth_files" not in entry
 
 
 def test_rerun_resumes_and_overwrite_redoes(tmp_path, capsys):

@@ -33,8 +33,9 @@ def register(name: str, params_cls: type, description: str) -> Callable:
 
 
 def _load() -> None:
-    if not _REGISTRY:
-        from scenes.presets import calibration, lake  # noqa: F401
+    # Import every preset module (a module imported directly, e.g. for a
+    # helper function, must not hide the others). Imports are cached.
+    from scenes.presets import calibration, lake  # noqa: F401
 
 
 def preset_names() -> list[str]:
