@@ -190,31 +190,52 @@ class DatasetWriter:
 
     def write(self, spec: SceneSpec, produce: Producer) -> dict[str, Any]:
         """Produce one sample in a temp folder, move it into place, record it."""
-        sid = sample_id(spec)
-        tmp = self.root / TMP / f"{sid}.{os.getpid()}"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        t0 = time.time()
+        entry = build_sample(self.root, spec, produce)
+        self.record(entry)
+        return entry
+
+    def entry(self, sid: str) -> dict[str, Any]:
+        """The manifest entry of a complete sample."""
+        return self._done[sid]
+
+    def record(self, entry: dict[str, Any]) -> None:
+        """Append the manifest line of a sample already moved into place."""
+        append_manifest(self.root, entry)
+        self._done[entry["id"]] = entry
+
+
+def build_sample(root: str | os.PathLike, spec: SceneSpec, produce: Producer) -> dict[str, Any]:
+    """Steps 1-2 of the protocol (temp folder, rename); returns the manifest entry.
+
+    Lock-free, so that worker processes can build samples while the process
+    holding the dataset lock records them (step 3, :meth:`DatasetWriter.record`).
+    """
+    root = Path(root)
+    sid = sample_id(spec)
+    tag = f"{os.getpid()}.{time.monotonic_ns()}"
+    tmp = root / TMP / f"{sid}.{tag}"
+    tmp.mkdir(parents=True)
+    t0 = time.time()
+    try:
         extra = produce(spec, tmp)
-        final = self.root / sid
+        final = root / sid
         if final.exists():
-            trash = self.root / TMP / f"{sid}.old.{os.getpid()}"
+            trash = root / TMP / f"{sid}.old.{tag}"
             os.replace(final, trash)
             shutil.rmtree(trash, ignore_errors=True)
         os.replace(tmp, final)
-        entry = {
-            "id": sid,
-            "status": "complete",
-            "spec_hash": spec.content_hash(),
-            "preset": spec.content.preset,
-            "seed": spec.seed,
-            "sun_elevation_deg": spec.sun.elevation_deg,
-            "sun_azimuth_deg": spec.sun.azimuth_deg,
-            "path": sid,
-            "finished_unix": round(time.time(), 3),
-            "wall_s": round(time.time() - t0, 3),
-            **extra,
-        }
-        append_manifest(self.root, entry)
-        self._done[sid] = entry
-        return entry
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return {
+        "id": sid,
+        "status": "complete",
+        "spec_hash": spec.content_hash(),
+        "preset": spec.content.preset,
+        "seed": spec.seed,
+        "sun_elevation_deg": spec.sun.elevation_deg,
+        "sun_azimuth_deg": spec.sun.azimuth_deg,
+        "path": sid,
+        "finished_unix": round(time.time(), 3),
+        "wall_s": round(time.time() - t0, 3),
+        **extra,
+    }

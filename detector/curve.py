@@ -1,0 +1,176 @@
+"""``curve``: a non-straight waterline on the paper's two-region energy (its future work).
+
+The paper models the waterline as a line and names "an adaptive mathematical
+function" as future work. Here the boundary is one row per column, found by
+dynamic programming on the same energy (eq. 9) plus a total-variation smoothness
+term::
+
+    E_curve(y) = E(y) / (c_u - c_d)^2  +  lam * sum_j |y_j - y_{j-1}|
+
+``E(y)`` is eq. (9) for the per-column boundary ``y`` (see :mod:`detector.energy`);
+dividing by ``(c_u - c_d)^2`` makes its unit "one pixel assigned to the wrong region",
+so ``lam`` reads as: a one-row step between neighbouring columns costs as much as
+``lam`` mis-assigned pixels. For fixed ``c_u, c_d`` the data term separates into
+per-column costs of each integer boundary row (:func:`detector.energy.step_costs`),
+which a Viterbi pass minimises exactly under the TV term.
+
+Steps: ``c_u, c_d`` from the best line (``line-global``'s search, to 1 px); DP on
+column blocks (costs summed over ``block`` adjacent columns, at most ``max_slope``
+rows per column between blocks); region means re-estimated from the curve and the DP
+repeated (``n_iter`` passes, alternating minimisation); the block path is
+interpolated to every column and refined to sub-pixel by minimising each column's
+continuous data term within +-1.5 rows (where the interpolated profile crosses
+``(c_u + c_d) / 2``); a short moving average (``smooth`` columns) removes the
+per-column noise of that last step. Shadow verification (eq. 6) as ``wei2018``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+from scipy.ndimage import uniform_filter1d
+
+from .base import Outcome, register
+from .energy import ColumnSums, RowSums, boundary_energy, column_integrals, row_sums, step_costs
+from .global_line import LineGlobalParams, global_line
+from .pipeline import PipelineParams, conclude, prepare
+
+
+@dataclass(frozen=True)
+class CurveParams(PipelineParams):
+    """Parameters of ``curve`` (preprocessing and verification as ``wei2018``).
+
+    Parameters
+    ----------
+    lam : float
+        TV weight, in mis-assigned pixels per row of vertical step. 2: a spurious
+        excursion of ``d`` rows must explain ``4 d`` pixels better to be kept.
+    max_slope : float
+        Largest step between neighbouring columns, rows per column. 2.
+    block : int or None
+        Columns per DP block; None: ``ceil(W / 176)`` (4 on a 704-px frame).
+    n_iter : int
+        DP passes (region means re-estimated between them). 2.
+    smooth : int
+        Moving-average length of the sub-pixel refinement, columns (1: off). 5.
+    """
+
+    lam: float = 2.0
+    max_slope: float = 2.0
+    block: int | None = None
+    n_iter: int = 2
+    smooth: int = 5
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.lam < 0 or self.max_slope <= 0 or self.n_iter < 1 or self.smooth < 1:
+            raise ValueError("need lam >= 0, max_slope > 0, n_iter >= 1, smooth >= 1")
+        if self.block is not None and self.block < 1:
+            raise ValueError(f"block must be >= 1, got {self.block}")
+
+
+def viterbi_tv(cost: np.ndarray, lam: float, max_jump: int) -> np.ndarray:
+    """Exact minimiser of ``sum_j cost[k_j, j] + lam sum_j |k_j - k_(j-1)|``.
+
+    Steps between neighbouring columns are limited to ``|k_j - k_(j-1)| <= max_jump``.
+
+    Parameters
+    ----------
+    cost : (K, N) ndarray of float
+        Cost of state ``k`` (a boundary row) in column ``j``.
+    lam : float
+        Cost per unit of state change.
+    max_jump : int
+        Largest state change between neighbouring columns.
+
+    Returns
+    -------
+    (N,) ndarray of int
+        The optimal state per column.
+    """
+    n_states, n = cost.shape
+    r = int(max_jump)
+    pen = lam * np.abs(np.arange(-r, r + 1, dtype=np.float64))
+    padded = np.full(n_states + 2 * r, np.inf)
+    # window[k, t] = padded[k + t] = total[k + t - r]: every predecessor within max_jump of k
+    window = sliding_window_view(padded, 2 * r + 1)
+    cand = np.empty(window.shape)
+    back = np.empty((n, n_states), dtype=np.intp)
+    total = cost[:, 0].astype(np.float64)
+    rows = np.arange(n_states)
+    for j in range(1, n):
+        padded[r : r + n_states] = total
+        np.add(window, pen, out=cand)
+        arg = cand.argmin(axis=1)
+        total = cand[rows, arg] + cost[:, j]
+        back[j] = arg
+    path = np.empty(n, dtype=np.intp)
+    path[-1] = int(np.argmin(total))
+    for j in range(n - 1, 0, -1):
+        path[j - 1] = path[j] + int(back[j, path[j]]) - r
+    return path
+
+
+def block_path(rs: RowSums, c_u: float, c_d: float, width: int, lam: float, jump: int):
+    """DP boundary on column blocks, interpolated to every column: ``(W,)`` float rows."""
+    cost = step_costs(rs, c_u, c_d) / max((c_u - c_d) ** 2, 1e-12)
+    path = viterbi_tv(cost, lam, jump).astype(np.float64)
+    return np.interp(np.arange(width) + 0.5, rs.centres, path)
+
+
+def subpixel_columns(cs: ColumnSums, y: np.ndarray, c_u: float, c_d: float) -> np.ndarray:
+    """Per column, the continuous row within ``y +- 1.5`` that minimises the data term.
+
+    The column's part of eq. (9) with fixed means is ``2 (c_d - c_u) A(y) + (c_u^2 -
+    c_d^2) N(y)`` (:func:`~detector.energy.step_costs` at continuous ``y``), sampled every
+    1/16 row.
+    """
+    h, w = cs.shape
+    offs = np.arange(-24, 25, dtype=np.float64) / 16.0
+    cand = np.clip(y[None, :] + offs[:, None], 0.0, float(h))
+    a, n = column_integrals(cs, cand)
+    data = 2.0 * (c_d - c_u) * a + (c_u * c_u - c_d * c_d) * n
+    return cand[np.argmin(data, axis=0), np.arange(w)]
+
+
+def fit_curve(cs: ColumnSums, p: CurveParams) -> tuple[np.ndarray, dict]:
+    """The ``curve`` optimiser on prefix sums: ``(W,)`` rows and model facts."""
+    w = cs.shape[1]
+    block = p.block or max(1, math.ceil(w / 176))
+    coarse = LineGlobalParams(fine_step=1.0, polish=False)
+    a, b, _ = global_line(cs, coarse)
+    _, c_u, c_d = boundary_energy(cs, a * (np.arange(w) + 0.5) + b)
+    rs = row_sums(cs, np.arange(0, w, block))
+    jump = max(1, math.ceil(p.max_slope * block))
+    y = np.zeros(w)
+    for _ in range(p.n_iter):
+        y = block_path(rs, c_u, c_d, w, p.lam, jump)
+        _, c_u, c_d = boundary_energy(cs, y)
+    y = subpixel_columns(cs, y, c_u, c_d)
+    if p.smooth > 1:
+        y = uniform_filter1d(y, p.smooth, mode="nearest")
+    e, c_u, c_d = boundary_energy(cs, y)
+    tv = float(np.abs(np.diff(y)).sum())
+    return y, {"kind": "curve", "c_u": c_u, "c_d": c_d, "energy": e, "tv": tv, "block": block}
+
+
+def _curve(image: np.ndarray, p: CurveParams) -> Outcome:
+    seg, model, early = prepare(image, p)
+    if early is not None:
+        return early
+    y, facts = fit_curve(seg.sums, p)
+    model.update(facts)
+    # no waterline in columns that hold no segmented pixel at all
+    y = np.where(seg.domain.any(axis=0), y, np.nan)
+    return conclude(image, seg, y, p, model)
+
+
+register(
+    "curve",
+    CurveParams,
+    "non-straight waterline: dynamic programming on the eq. (9) energy with a "
+    "total-variation smoothness term, sub-pixel refinement",
+)(_curve)

@@ -1,0 +1,178 @@
+"""Declarative sweep grids: TOML files, CLI flags and the built-in suites.
+
+A grid is the Cartesian product scenes x seeds x sun elevations x sun
+azimuths x turbidities x water states, over one base spec, scored with a list
+of detectors. In TOML::
+
+    [grid]
+    scenes = ["lake", "park"]
+    seeds = "0..2"            # range syntax or a list
+    sun_elev = "5..60"
+    sun_azim = [0, 90, 180]
+    turbidity = [3]
+    water = ["calm", "wavy"]
+    detectors = ["wei2018", "line-global"]   # or ["all"]
+
+    [spec]                     # dotted overrides of the base SceneSpec
+    "render.spp" = 32
+    "camera.height_m" = 1.2
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from scenes.spec import SceneSpec
+from sweeps.grid import GridError, grid_specs, parse_range
+
+#: Named water states: dotted WaterSpec overrides.
+WATER_STATES: dict[str, dict[str, Any]] = {
+    "calm": {"water.wave_amplitude_m": 0.0, "water.roughness": 0.0},
+    "ripple": {
+        "water.wave_amplitude_m": 0.03,
+        "water.wave_wavelength_m": 1.0,
+        "water.roughness": 0.02,
+    },
+    "wavy": {
+        "water.wave_amplitude_m": 0.12,
+        "water.wave_wavelength_m": 3.0,
+        "water.roughness": 0.05,
+    },
+}
+
+GRID_KEYS = ("scenes", "seeds", "sun_elev", "sun_azim", "turbidity", "water", "detectors")
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """One sweep: the grid axes, the base spec overrides and the detectors."""
+
+    name: str = "custom"
+    scenes: tuple[str, ...] = ("lake",)
+    seeds: tuple[int, ...] = (0,)
+    sun_elev: tuple[float, ...] = tuple(float(v) for v in range(5, 61, 5))
+    sun_azim: tuple[float, ...] = (30.0,)
+    turbidity: tuple[float, ...] = (3.0,)
+    water: tuple[str, ...] = ("calm",)
+    detectors: tuple[str, ...] = ("all",)
+    spec: dict[str, Any] = field(default_factory=dict)
+    description: str = ""
+
+    def specs(self) -> list[SceneSpec]:
+        """Every spec of the grid, in a fixed order (scene slowest)."""
+        out = []
+        for scene in self.scenes:
+            for water in self.water:
+                if water not in WATER_STATES:
+                    raise GridError(
+                        f"water: unknown state {water!r} (known: {', '.join(WATER_STATES)})"
+                    )
+                changes = {
+                    "content": {"preset": scene, "params": {}},
+                    **WATER_STATES[water],
+                    **self.spec,
+                }
+                base = SceneSpec().replace(**changes)
+                out += grid_specs(
+                    base,
+                    {
+                        "seed": list(self.seeds),
+                        "sky.turbidity": list(self.turbidity),
+                        "sun.elevation_deg": list(self.sun_elev),
+                        "sun.azimuth_deg": list(self.sun_azim),
+                    },
+                )
+        return out
+
+    def detector_names(self, available: list[str]) -> list[str]:
+        names = list(available) if "all" in self.detectors else list(self.detectors)
+        unknown = [d for d in names if d not in available]
+        if unknown:
+            raise GridError(
+                f"detectors: unknown {', '.join(unknown)} (known: {', '.join(available)})"
+            )
+        return names
+
+    def water_of(self, spec: SceneSpec) -> str:
+        """Name of the water state a spec of this grid was made with."""
+        for name in self.water:
+            if all(_get(spec, k) == v for k, v in WATER_STATES[name].items()):
+                return name
+        return "custom"
+
+
+def _get(spec: SceneSpec, dotted: str) -> Any:
+    node: Any = spec
+    for key in dotted.split("."):
+        node = getattr(node, key)
+    return node
+
+
+def _axis(value: Any, what: str, integer: bool = False, step: float = 5.0) -> tuple:
+    if isinstance(value, str):
+        return tuple(parse_range(value, what, default_step=step, integer=integer))
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = [value]
+    if not isinstance(value, list) or not value:
+        raise GridError(f"{what}: expected a range string or a non-empty list")
+    out = []
+    for v in value:
+        out += parse_range(str(v), what, default_step=step, integer=integer)
+    return tuple(out)
+
+
+def _names(value: Any, what: str) -> tuple[str, ...]:
+    if isinstance(value, str):
+        value = [v.strip() for v in value.split(",")]
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) and v for v in value):
+        raise GridError(f"{what}: expected a list of names")
+    return tuple(value)
+
+
+def config_from_mapping(
+    grid: dict[str, Any],
+    spec: dict[str, Any] | None = None,
+    base: SweepConfig | None = None,
+    name: str | None = None,
+) -> SweepConfig:
+    """Apply grid entries (as in TOML ``[grid]``) on top of ``base``."""
+    cfg = base or SweepConfig()
+    unknown = sorted(set(grid) - set(GRID_KEYS))
+    if unknown:
+        raise GridError(f"grid.{unknown[0]}: unknown key (allowed: {', '.join(GRID_KEYS)})")
+    changes: dict[str, Any] = {}
+    if "scenes" in grid:
+        changes["scenes"] = _names(grid["scenes"], "scenes")
+    if "water" in grid:
+        changes["water"] = _names(grid["water"], "water")
+    if "detectors" in grid:
+        changes["detectors"] = _names(grid["detectors"], "detectors")
+    if "seeds" in grid:
+        changes["seeds"] = _axis(grid["seeds"], "seeds", integer=True, step=1)
+    for key in ("sun_elev", "sun_azim", "turbidity"):
+        if key in grid:
+            changes[key] = _axis(grid[key], key, step=5.0 if key != "turbidity" else 1.0)
+    if spec:
+        changes["spec"] = {**cfg.spec, **spec}
+    if name:
+        changes["name"] = name
+    return replace(cfg, **changes)
+
+
+def load_toml(path: str | Path, base: SweepConfig | None = None) -> SweepConfig:
+    """A SweepConfig from a TOML file with ``[grid]`` and optional ``[spec]`` tables."""
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as err:
+        raise GridError(f"--config: cannot read {path}: {err.strerror}") from None
+    except tomllib.TOMLDecodeError as err:
+        raise GridError(f"--config: {path} is not valid TOML ({err})") from None
+    unknown = sorted(set(data) - {"grid", "spec", "name"})
+    if unknown:
+        raise GridError(f"--config: unknown table {unknown[0]!r} (allowed: grid, spec, name)")
+    return config_from_mapping(
+        data.get("grid", {}), data.get("spec", {}), base, data.get("name", Path(path).stem)
+    )

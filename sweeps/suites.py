@@ -1,0 +1,67 @@
+"""Built-in sweep suites: elevation, sunset, backlight, paper-tables, quality.
+
+Each suite is a :class:`~sweeps.config.SweepConfig` (``--suite NAME``); grid
+flags given with it narrow or replace its axes.
+"""
+
+from __future__ import annotations
+
+from sweeps.config import SweepConfig
+from sweeps.grid import parse_range
+
+SUITES: dict[str, SweepConfig] = {
+    "default": SweepConfig(
+        name="default",
+        description="the README demo: lake, sun elevation 5..60, sun ahead-right (shadows fall "
+        "towards the camera), every detector",
+    ),
+    "elevation": SweepConfig(
+        name="elevation",
+        sun_elev=tuple(parse_range("5..60")),
+        sun_azim=(180.0, 90.0, 0.0),
+        description="sun elevation 5..60 step 5, front-lit (180), side-lit (90) and back-lit (0)",
+    ),
+    "sunset": SweepConfig(
+        name="sunset",
+        sun_elev=tuple(parse_range("0.5..8:1.5")),
+        sun_azim=(20.0, 60.0, 120.0),
+        turbidity=(3.0, 6.0, 10.0),
+        description="dim, orange, long-shadow light of the paper's Figure 7: sun 0.5..8 deg, "
+        "turbidity 3..10, several azimuths",
+    ),
+    "backlight": SweepConfig(
+        name="backlight",
+        scenes=("lake", "park"),
+        sun_elev=(3.0, 8.0, 15.0, 22.0, 30.0),
+        sun_azim=(-35.0, -15.0, 0.0, 15.0, 35.0),
+        water=("wavy",),
+        description="sun within +-35 deg of the heading, 3..30 deg high, waves on: glitter "
+        "path, sun inside the field of view at low elevation (paper Figures 11-12)",
+    ),
+    "paper-tables": SweepConfig(
+        name="paper-tables",
+        scenes=("lake", "park"),
+        seeds=(0, 1, 2),
+        sun_elev=(4.0, 25.0),
+        sun_azim=(20.0,),
+        detectors=("wei2018", "wei2018-gray", "wei2018-hsv"),
+        description="the paper's comparisons on the same images: intrinsic vs gray image "
+        "(Table 3), shadow verification vs HSV shadows (Table 4)",
+    ),
+    "quality": SweepConfig(
+        name="quality",
+        scenes=("lake",),
+        seeds=(0, 1),
+        sun_elev=(10.0, 30.0),
+        sun_azim=(30.0, 150.0),
+        description="render quality is not the error: default spp vs a high-spp reference of "
+        "the same scenes (run with --reference-spp)",
+    ),
+}
+
+
+def get_suite(name: str) -> SweepConfig:
+    try:
+        return SUITES[name]
+    except KeyError:
+        raise KeyError(f"unknown suite {name!r} (known: {', '.join(SUITES)})") from None
