@@ -14,7 +14,8 @@ $(STAMP): pyproject.toml scripts/install.sh
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/render-scenes --sun-elev 5..60 --out out/demo
+	$(VENV)/bin/waterline-sweep --out out/demo
+	@echo "open out/demo/report.html (samples in out/demo/samples)"
 
 test: $(STAMP)
 	$(PY) -m pytest -q
@@ -27,6 +28,10 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_render.py
+	$(PY) benchmarks/bench_groundtruth.py
+	$(PY) benchmarks/bench_detectors.py
+	$(PY) benchmarks/bench_scenes.py
+	$(PY) benchmarks/bench_sweep.py
 
 clean:
 	rm -rf out .pytest_cache

@@ -44,6 +44,10 @@ class Material:
     def __post_init__(self) -> None:
         if self.kind not in MATERIAL_KINDS:
             raise ValueError(f"material kind {self.kind!r} is not one of {MATERIAL_KINDS}")
+        if self.use_vertex_colors and self.kind in ("plastic", "water"):
+            # Mitsuba 3.9's plastic BSDFs need Texture::mean(), which the
+            # mesh_attribute texture does not implement (load fails).
+            raise ValueError(f"{self.kind} materials cannot take vertex colours (Mitsuba 3.9)")
         if len(self.rgb) != 3 or not all(
             0.0 <= c <= (1e6 if self.kind == "emitter" else 1.0) for c in self.rgb
         ):

@@ -86,18 +86,52 @@ class SkySpec(_Checked):
 
 @dataclass(frozen=True)
 class WaterSpec(_Checked):
-    """A Fresnel-coated turbid water body (smooth dielectric coat, dark base)."""
+    """A Fresnel-coated turbid water body, calm (flat) or wavy near the camera.
+
+    The surface is a smooth (``roughness`` = 0) or GGX-rough dielectric coat
+    of index ``ior`` over a diffuse body of albedo ``body_rgb``: the coat gives
+    the Fresnel sky reflection, the body the light scattered back by turbid
+    water, which is what darkens in a cast shadow (albedo 0.06-0.12 for a
+    murky lake keeps shadows visible at grazing views).
+
+    ``wave_amplitude_m`` > 0 replaces the flat plane by a height field (a sum
+    of sinusoids drawn from the ``water`` random stream around a peak
+    wavelength and direction) within ``wave_extent_m`` of the camera, joined
+    seamlessly to a flat far surface that reaches the horizon. Waves fade out
+    towards the shoreline so the bank meets the mean plane z = 0.
+    """
 
     ior: float = bounded(1.333, 1.0, 2.0, "index of refraction of the coat")
-    body_rgb: tuple[float, float, float] = (0.035, 0.05, 0.045)
+    body_rgb: tuple[float, float, float] = (0.055, 0.08, 0.075)
     roughness: float = bounded(0.0, 0.0, 1.0, "GGX alpha of the coat; 0 = mirror")
     extent_m: float = bounded(20000.0, 100.0, 1e6, "half-size of the water plane")
+    wave_amplitude_m: float = bounded(
+        0.0, 0.0, 2.0, "crest height above the mean plane (sqrt(2) x RMS); 0 = calm, flat"
+    )
+    wave_wavelength_m: float = bounded(3.0, 0.2, 100.0, "peak wavelength of the spectrum")
+    wave_direction_deg: float = bounded(
+        0.0, -360.0, 360.0, "travel direction, clockwise from the camera heading; 0 = away"
+    )
+    wave_spread_deg: float = bounded(30.0, 0.0, 90.0, "std of the component directions")
+    wave_extent_m: float = bounded(60.0, 5.0, 2000.0, "radius of the wavy patch around the camera")
+    wave_components: int = bounded(24, 1, 128, "sinusoids in the spectrum")
 
     def __post_init__(self) -> None:
         super().__post_init__()
         for i, c in enumerate(self.body_rgb):
             if not 0.0 <= c <= 1.0:
                 raise SpecError(f"body_rgb[{i}]: {c!r} is outside [0, 1]")
+        # Largest slope 2 pi a / wavelength accepted (wind waves break near 0.4).
+        max_steepness = 0.45
+        steepness = 2.0 * math.pi * self.wave_amplitude_m / self.wave_wavelength_m
+        if steepness > max_steepness:
+            raise SpecError(
+                f"wave_amplitude_m: {self.wave_amplitude_m!r} is too steep for "
+                f"wave_wavelength_m {self.wave_wavelength_m!r} (2 pi a / wavelength = "
+                f"{steepness:.2f} > {max_steepness})"
+            )
+        if self.wave_extent_m >= self.extent_m:
+            raise SpecError(f"wave_extent_m: {self.wave_extent_m!r} must be smaller than extent_m")
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,14 @@
-"""Tree prototypes (deciduous and conifer) and forests placed behind a shoreline.
+"""Trees and shrubs: prototypes, and forests placed behind a shoreline.
 
-A forest is an :class:`~scenes.geometry.InstanceGroup` per prototype: a few
-distinct tree meshes, each instanced many times with its own position, yaw
-and scale, so hundreds of trees load and render fast.
+A tree prototype is one vertex-coloured mesh (trunk and crown together) built
+at a reference height of :data:`REFERENCE_HEIGHT_M`; a forest is one
+:class:`~scenes.geometry.InstanceGroup` per prototype, each copy with its own
+position, yaw, scale and lean. A dozen or two prototypes give a varied forest
+of hundreds of trees that costs the memory of the prototypes only.
+
+Deciduous crowns are clusters of lumpy blobs, conifers stacks of drooping
+cones; crowns are lighter on top and darker underneath and inside, and every
+prototype has its own foliage colour.
 """
 
 from __future__ import annotations
@@ -13,89 +19,149 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from scenes.geometry import InstanceGroup, Material, SceneObject, similarity
-from scenes.terrain import BankProfile, Shoreline
+from scenes.geometry import InstanceGroup, Material, SceneObject
+from scenes.terrain import BankProfile, BankRelief, Shoreline, ground_height
 
 TRUNK_RGB = (0.07, 0.05, 0.035)
+REFERENCE_HEIGHT_M = 14.0
+VERTEX_COLOURED = Material("diffuse", use_vertex_colors=True)
 
 
-def _jitter_vertices(mesh: trimesh.Trimesh, rng: np.random.Generator, rel: float) -> None:
-    """Radial lumpiness: displace vertices along their direction from the centroid."""
+def jitter_vertices(mesh: trimesh.Trimesh, rng: np.random.Generator, rel: float) -> None:
+    """Radial lumpiness: move vertices along their direction from the centroid."""
     centre = mesh.vertices.mean(axis=0)
     offset = mesh.vertices - centre
-    norm = np.linalg.norm(offset, axis=1, keepdims=True)
     scale = 1.0 + rel * rng.uniform(-1.0, 1.0, size=(len(mesh.vertices), 1))
-    mesh.vertices = centre + offset / np.maximum(norm, 1e-9) * norm * scale
+    mesh.vertices = centre + offset * scale
 
 
-def deciduous_tree(rng: np.random.Generator, height_m: float, crown_rgb) -> list[SceneObject]:
-    """A trunk and a lumpy ellipsoidal crown; base at the origin, Z up."""
-    trunk_h = height_m * rng.uniform(0.18, 0.35)
-    trunk_r = 0.02 * height_m + 0.08
-    trunk = trimesh.creation.cylinder(radius=trunk_r, height=trunk_h + 0.5, sections=10)
-    trunk.apply_translation([0, 0, trunk_h / 2 - 0.25])
-    crown_h = height_m - trunk_h * 0.8
-    rx = crown_h * rng.uniform(0.38, 0.6)
-    ry = rx * rng.uniform(0.8, 1.2)
-    crown = trimesh.creation.icosphere(subdivisions=2)
-    crown.apply_scale([rx, ry, crown_h / 2])
-    _jitter_vertices(crown, rng, 0.18)
-    crown.apply_translation(
-        [rng.normal(0, 0.1 * rx), rng.normal(0, 0.1 * rx), height_m - crown_h / 2]
+def shaded_colours(
+    mesh: trimesh.Trimesh, rgb: np.ndarray, rng: np.random.Generator, spread: float = 0.25
+) -> np.ndarray:
+    """Foliage vertex colours: darker low and inside, lighter on top, speckled."""
+    v = mesh.vertices
+    z0, z1 = v[:, 2].min(), v[:, 2].max()
+    height = (v[:, 2] - z0) / max(z1 - z0, 1e-9)
+    radial = np.linalg.norm(v[:, :2] - v[:, :2].mean(axis=0), axis=1)
+    outer = radial / max(radial.max(), 1e-9)
+    shade = (0.6 + 0.55 * height) * (0.8 + 0.25 * outer)
+    speckle = 1.0 + spread * rng.uniform(-1.0, 1.0, (len(v), 1))
+    return np.clip(rgb[None, :] * shade[:, None] * speckle, 0.0, 1.0)
+
+
+def _trunk(radius_m: float, top_m: float, sections: int) -> trimesh.Trimesh:
+    """A slightly tapered trunk from 0.4 m below ground to ``top_m``."""
+    trunk = trimesh.creation.cylinder(radius=radius_m, height=top_m + 0.4, sections=sections)
+    trunk.apply_translation([0.0, 0.0, top_m / 2 - 0.2])
+    v = trunk.vertices
+    v[:, :2] *= (1.0 - 0.35 * np.clip(v[:, 2] / max(top_m, 1e-9), 0.0, 1.0))[:, None]
+    trunk.vertices = v
+    return trunk
+
+
+def _tree_object(
+    trunk: trimesh.Trimesh, crown: trimesh.Trimesh, crown_rgb: np.ndarray, rng
+) -> SceneObject:
+    """One vertex-coloured vegetation object from a trunk and a crown."""
+    colours = np.concatenate(
+        [
+            np.tile(np.asarray(TRUNK_RGB), (len(trunk.vertices), 1)),
+            shaded_colours(crown, crown_rgb, rng),
+        ]
     )
-    return [
-        SceneObject("trunk", trunk, "vegetation", Material("diffuse", TRUNK_RGB)),
-        SceneObject("crown", crown, "vegetation", Material("diffuse", tuple(crown_rgb))),
-    ]
+    mesh = trimesh.util.concatenate([trunk, crown])
+    return SceneObject("tree", mesh, "vegetation", VERTEX_COLOURED, vertex_colors=colours)
 
 
-def conifer_tree(rng: np.random.Generator, height_m: float, crown_rgb) -> list[SceneObject]:
-    """A trunk and three stacked cones; base at the origin, Z up."""
-    trunk_r = 0.015 * height_m + 0.06
-    trunk = trimesh.creation.cylinder(radius=trunk_r, height=height_m * 0.4 + 0.5, sections=8)
-    trunk.apply_translation([0, 0, height_m * 0.2 - 0.25])
+def deciduous_tree(rng: np.random.Generator, height_m: float, crown_rgb) -> SceneObject:
+    """A trunk and a crown of 4-8 lumpy blobs; base at the origin, Z up.
+
+    Crown forms vary from round to broad and spreading to narrow (poplar).
+    """
+    form = rng.choice(["round", "broad", "narrow"], p=[0.5, 0.35, 0.15])
+    width = {"round": 0.42, "broad": 0.55, "narrow": 0.22}[form] * rng.uniform(0.85, 1.15)
+    crown_base = height_m * rng.uniform(0.22, 0.4)
+    crown_h = height_m - crown_base
+    rx = crown_h * width
+    blobs = []
+    for k in range(int(rng.integers(4, 9))):
+        blob = trimesh.creation.icosphere(subdivisions=1 if k else 2)
+        r = rx * (0.75 if k == 0 else rng.uniform(0.35, 0.6))
+        blob.apply_scale([r, r * rng.uniform(0.8, 1.2), r * rng.uniform(0.7, 1.0)])
+        jitter_vertices(blob, rng, 0.15)
+        ang = rng.uniform(0.0, 2.0 * math.pi)
+        reach = 0.0 if k == 0 else rng.uniform(0.3, 0.75) * rx
+        zc = crown_base + crown_h * (0.5 if k == 0 else rng.uniform(0.3, 0.78))
+        blob.apply_translation([reach * math.cos(ang), reach * math.sin(ang), zc])
+        blobs.append(blob)
+    crown = trimesh.util.concatenate(blobs)
+    top = crown.vertices[:, 2].max()
+    crown.vertices[:, 2] = crown_base + (crown.vertices[:, 2] - crown_base) * (
+        (height_m - crown_base) / max(top - crown_base, 1e-9)
+    )
+    trunk = _trunk(0.02 * height_m + 0.08, crown_base + 0.3 * crown_h, 9)
+    return _tree_object(trunk, crown, np.asarray(crown_rgb, dtype=np.float64), rng)
+
+
+def conifer_tree(rng: np.random.Generator, height_m: float, crown_rgb) -> SceneObject:
+    """A spruce-like stack of 5-8 drooping cones; base at the origin, Z up."""
+    trunk = _trunk(0.015 * height_m + 0.06, height_m * 0.5, 8)
+    n_tiers = int(rng.integers(5, 9))
+    base_r = height_m * rng.uniform(0.15, 0.24)
+    z_start = height_m * rng.uniform(0.06, 0.2)
+    tier_h = (height_m - z_start) / (0.55 * n_tiers + 0.45)
     cones = []
-    base_r = height_m * rng.uniform(0.16, 0.24)
-    n_tiers = 3
     for k in range(n_tiers):
-        z0 = height_m * (0.18 + 0.24 * k)
-        h = height_m - z0 if k == n_tiers - 1 else height_m * 0.42
-        r = base_r * (1.0 - 0.25 * k)
-        cone = trimesh.creation.cone(radius=r, height=h, sections=12)
-        cone.apply_translation([0, 0, z0])
+        z0 = z_start + 0.55 * tier_h * k
+        frac = 1.0 - (z0 - z_start) / (height_m - z_start)
+        h = height_m - z0 if k == n_tiers - 1 else tier_h
+        r = base_r * (0.25 + 0.75 * frac) * rng.uniform(0.9, 1.1)
+        cone = trimesh.creation.cone(radius=r, height=h, sections=11)
+        rim = cone.vertices[:, 2] < 1e-6
+        cone.vertices[rim, 2] -= 0.25 * h * rng.uniform(0.6, 1.0)
+        cone.apply_translation([0.0, 0.0, z0 + 0.15 * h])
         cones.append(cone)
     crown = trimesh.util.concatenate(cones)
-    _jitter_vertices(crown, rng, 0.06)
-    return [
-        SceneObject("trunk", trunk, "vegetation", Material("diffuse", TRUNK_RGB)),
-        SceneObject("crown", crown, "vegetation", Material("diffuse", tuple(crown_rgb))),
-    ]
+    jitter_vertices(crown, rng, 0.05)
+    return _tree_object(trunk, crown, np.asarray(crown_rgb, dtype=np.float64), rng)
 
 
-def shrub(rng: np.random.Generator, height_m: float, crown_rgb) -> list[SceneObject]:
-    """A low lumpy bush (no trunk); base at the origin, Z up."""
-    body = trimesh.creation.icosphere(subdivisions=2)
-    r = height_m * rng.uniform(0.6, 1.0)
-    body.apply_scale([r, r * rng.uniform(0.7, 1.1), height_m / 2])
-    _jitter_vertices(body, rng, 0.22)
-    body.apply_translation([0, 0, height_m / 2 - 0.2])
-    return [SceneObject("crown", body, "vegetation", Material("diffuse", tuple(crown_rgb)))]
+def shrub(rng: np.random.Generator, height_m: float, crown_rgb) -> SceneObject:
+    """A low bush of 2-4 lumpy blobs (no trunk); base at the origin, Z up."""
+    blobs = []
+    for k in range(int(rng.integers(2, 5))):
+        body = trimesh.creation.icosphere(subdivisions=1)
+        r = height_m * rng.uniform(0.45, 0.8)
+        body.apply_scale([r, r * rng.uniform(0.7, 1.1), height_m * rng.uniform(0.4, 0.55)])
+        jitter_vertices(body, rng, 0.2)
+        off = 0.0 if k == 0 else height_m * 0.6
+        ang = rng.uniform(0.0, 2.0 * math.pi)
+        body.apply_translation([off * math.cos(ang), off * math.sin(ang), height_m * 0.45 - 0.2])
+        blobs.append(body)
+    mesh = trimesh.util.concatenate(blobs)
+    colours = shaded_colours(mesh, np.asarray(crown_rgb, dtype=np.float64), rng)
+    return SceneObject("tree", mesh, "vegetation", VERTEX_COLOURED, vertex_colors=colours)
 
 
 def crown_colour(rng: np.random.Generator, conifer: bool, autumn: float = 0.0) -> np.ndarray:
     """A linear-RGB foliage albedo: dark blue-greens for conifers, varied greens else."""
     if conifer:
-        base = np.array([0.025, 0.055, 0.03])
+        base = np.array([0.025, 0.05, 0.03])
     else:
-        base = np.array([0.045, 0.09, 0.025])
+        base = np.array([0.05, 0.095, 0.025]) * np.array([rng.uniform(0.7, 1.6), 1.0, 1.0])
         if rng.uniform() < autumn:
-            base = np.array([0.16, 0.08, 0.02]) * rng.uniform(0.6, 1.2)
-    return np.clip(base * rng.uniform(0.6, 1.5, 3) * rng.uniform(0.75, 1.25), 0.0, 1.0)
+            base = np.array([0.17, 0.085, 0.02]) * rng.uniform(0.6, 1.2)
+    return np.clip(base * rng.uniform(0.75, 1.3, 3) * rng.uniform(0.7, 1.3), 0.0, 1.0)
 
 
 @dataclass(frozen=True)
 class ForestParams:
-    """How many trees, where, how tall."""
+    """How many trees, where and how tall.
+
+    ``front_fraction`` of the trees stand in a front row 0.2-2.5 m behind the
+    waterline and lean up to ``lean_max_deg`` towards the water, so their
+    crowns overhang it and shade it.
+    """
 
     count: int = 120
     conifer_fraction: float = 0.3
@@ -104,8 +170,61 @@ class ForestParams:
     height_range_m: tuple[float, float] = (8.0, 20.0)
     depth_range_m: tuple[float, float] = (0.5, 45.0)
     half_width_m: float = 150.0
-    n_prototypes: int = 10
+    centre_x_m: float = 0.0
+    n_prototypes: int = 16
     autumn: float = 0.0
+    front_fraction: float = 0.3
+    lean_max_deg: float = 18.0
+
+
+def tree_transform(
+    xyz: np.ndarray, yaw_rad: float, scale_xyz: np.ndarray, lean_rad: float, lean_dir_xy
+) -> np.ndarray:
+    """4x4: scale, yaw about Z, lean by ``lean_rad`` towards ``lean_dir_xy``, translate."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    d = np.array([lean_dir_xy[0], lean_dir_xy[1], 0.0])
+    axis = np.cross([0.0, 0.0, 1.0], d)
+    n = np.linalg.norm(axis)
+    lean = np.eye(3)
+    if n > 1e-12 and lean_rad != 0.0:
+        k = axis / n
+        kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        lean = np.eye(3) + math.sin(lean_rad) * kx + (1.0 - math.cos(lean_rad)) * kx @ kx
+    m = np.eye(4)
+    m[:3, :3] = lean @ yaw @ np.diag(scale_xyz)
+    m[:3, 3] = xyz
+    return m
+
+
+def tree_prototypes(
+    rng: np.random.Generator, n: int, conifer_fraction: float, autumn: float
+) -> tuple[list[SceneObject], np.ndarray]:
+    """``n`` tree prototypes and whether each is a conifer."""
+    n_conifer = int(round(n * conifer_fraction))
+    is_conifer = np.arange(n) < n_conifer
+    protos = []
+    for conifer in is_conifer:
+        colour = crown_colour(rng, bool(conifer), autumn)
+        make = conifer_tree if conifer else deciduous_tree
+        protos.append(make(rng, REFERENCE_HEIGHT_M, colour))
+    return protos, is_conifer
+
+
+def assign_prototypes(conifer: np.ndarray, is_conifer: np.ndarray, pick: np.ndarray) -> np.ndarray:
+    """Prototype index per tree: a conifer prototype for conifers, else a deciduous one."""
+    pool_c, pool_d = np.flatnonzero(is_conifer), np.flatnonzero(~is_conifer)
+    conifer = np.asarray(conifer, dtype=bool).copy()
+    if len(pool_c) == 0:
+        conifer[:] = False
+    if len(pool_d) == 0:
+        conifer[:] = True
+    which = np.zeros(len(conifer), dtype=np.int64)
+    if len(pool_c):
+        which[conifer] = pool_c[pick[conifer] % len(pool_c)]
+    if len(pool_d):
+        which[~conifer] = pool_d[pick[~conifer] % len(pool_d)]
+    return which
 
 
 def forest(
@@ -115,61 +234,135 @@ def forest(
     profile: BankProfile,
     name: str = "forest",
     first_instance_id: int = 1,
+    relief: BankRelief | None = None,
 ) -> list[InstanceGroup]:
-    """Trees scattered behind the shoreline, nearest rows overhanging the water.
+    """Trees scattered behind the shoreline, the front row overhanging the water.
 
-    Depth behind the shore is drawn with a bias towards the front so that the
-    first row is dense (its crowns cast the shadows on the water).
+    Depth behind the shore is drawn with a bias towards the front so the wood
+    is dense at the bank; prototypes are assigned so that about
+    ``conifer_fraction`` of the trees are conifers.
     """
     if params.count <= 0:
         return []
-    n_proto = max(1, min(params.n_prototypes, params.count))
-    protos = []
-    for _ in range(n_proto):
-        conifer = rng.uniform() < params.conifer_fraction
-        colour = crown_colour(rng, conifer, params.autumn)
-        make = conifer_tree if conifer else deciduous_tree
-        protos.append(make(rng, 1.0 * 14.0, colour))
-    x = rng.uniform(-params.half_width_m, params.half_width_m, params.count)
+    n_proto = max(2, min(params.n_prototypes, params.count))
+    protos, is_conifer = tree_prototypes(rng, n_proto, params.conifer_fraction, params.autumn)
+    n = params.count
+    x = params.centre_x_m + rng.uniform(-params.half_width_m, params.half_width_m, n)
     lo, hi = params.depth_range_m
-    depth = lo + (hi - lo) * rng.uniform(0.0, 1.0, params.count) ** 1.8
-    heights = rng.uniform(*params.height_range_m, params.count)
-    yaw = rng.uniform(0.0, 2.0 * math.pi, params.count)
-    which = rng.integers(0, n_proto, params.count)
+    depth = lo + (hi - lo) * rng.uniform(0.0, 1.0, n) ** 1.6
+    front = rng.uniform(size=n) < params.front_fraction
+    depth[front] = rng.uniform(0.2, 2.5, int(front.sum()))
+    heights = rng.uniform(*params.height_range_m, n)
+    yaw = rng.uniform(0.0, 2.0 * math.pi, n)
+    aniso = rng.uniform(0.85, 1.15, (n, 2))
+    lean = np.where(front, np.radians(params.lean_max_deg) * rng.uniform(0.2, 1.0, n), 0.0)
+    conifer = rng.uniform(size=n) < params.conifer_fraction
+    pick = rng.integers(0, 1 << 30, n)
+    which = assign_prototypes(conifer, is_conifer, pick)
     y = shoreline.y(x) + depth
-    ground_z = np.interp(depth, *profile.nodes()) - 0.15
-    groups = _place(
-        f"{name}", protos, which, x, y, ground_z, yaw, heights / 14.0, first_instance_id
+    ground_z = ground_height(shoreline, profile, x, y, relief) - 0.15
+    towards_water = shoreline.normal_xy(x)
+    xfs = np.stack(
+        [
+            tree_transform(
+                np.array([x[i], y[i], ground_z[i]]),
+                yaw[i],
+                heights[i] / REFERENCE_HEIGHT_M * np.array([aniso[i, 0], aniso[i, 1], 1.0]),
+                lean[i],
+                towards_water[i],
+            )
+            for i in range(n)
+        ]
     )
+    groups = group_by_prototype(name, protos, which, xfs, first_instance_id + np.arange(n))
     if params.shrub_count > 0:
-        n = params.shrub_count
-        bushes = [shrub(rng, 1.0, crown_colour(rng, False, params.autumn)) for _ in range(4)]
-        sx = rng.uniform(-params.half_width_m, params.half_width_m, n)
-        sdepth = rng.uniform(0.2, 4.0, n)
-        sy = shoreline.y(sx) + sdepth
-        sz = np.interp(sdepth, *profile.nodes()) - 0.1
-        sh = rng.uniform(*params.shrub_height_range_m, n)
-        groups += _place(
-            f"{name}_shrub",
-            bushes,
-            rng.integers(0, len(bushes), n),
-            sx,
-            sy,
-            sz,
-            rng.uniform(0.0, 2.0 * math.pi, n),
-            sh,
-            first_instance_id + params.count,
+        groups += shrubs(
+            rng, shoreline, params, profile, f"{name}_shrub", first_instance_id + n, relief
         )
     return groups
 
 
-def _place(name, protos, which, x, y, z, yaw, scale, first_id) -> list[InstanceGroup]:
-    """One InstanceGroup per prototype with the copies assigned to it."""
+def shrubs(
+    rng: np.random.Generator,
+    shoreline: Shoreline,
+    params: ForestParams,
+    profile: BankProfile,
+    name: str,
+    first_instance_id: int,
+    relief: BankRelief | None = None,
+) -> list[InstanceGroup]:
+    """Bushes along the bank top, just behind the waterline."""
+    n = params.shrub_count
+    bushes = [shrub(rng, 1.0, crown_colour(rng, False, params.autumn)) for _ in range(5)]
+    sx = params.centre_x_m + rng.uniform(-params.half_width_m, params.half_width_m, n)
+    sdepth = rng.uniform(0.3, 5.0, n)
+    sz = ground_height(shoreline, profile, sx, shoreline.y(sx) + sdepth, relief) - 0.1
+    sh = rng.uniform(*params.shrub_height_range_m, n)
+    yaw = rng.uniform(0.0, 2.0 * math.pi, n)
+    xfs = np.stack(
+        [
+            tree_transform(np.array([sx[i], 0.0, sz[i]]), yaw[i], np.full(3, sh[i]), 0.0, (0, 0))
+            for i in range(n)
+        ]
+    )
+    xfs[:, 1, 3] = shoreline.y(sx) + sdepth
+    which = rng.integers(0, len(bushes), n)
+    return group_by_prototype(name, bushes, which, xfs, first_instance_id + np.arange(n))
+
+
+def group_by_prototype(
+    name: str,
+    protos: list[SceneObject],
+    which: np.ndarray,
+    transforms: np.ndarray,
+    instance_ids: np.ndarray,
+) -> list[InstanceGroup]:
+    """One InstanceGroup per prototype holding the copies assigned to it."""
     groups = []
-    for k in range(len(protos)):
+    for k, proto in enumerate(protos):
         sel = np.flatnonzero(which == k)
-        if len(sel) == 0:
-            continue
-        xfs = np.stack([similarity([x[i], y[i], z[i]], yaw[i], scale[i]) for i in sel])
-        groups.append(InstanceGroup(f"{name}{k}", protos[k], xfs, first_id + sel))
+        if len(sel):
+            groups.append(InstanceGroup(f"{name}{k}", [proto], transforms[sel], instance_ids[sel]))
     return groups
+
+
+def tree_row(
+    rng: np.random.Generator,
+    shoreline: Shoreline,
+    profile: BankProfile,
+    offset_m: float,
+    x_range_m: tuple[float, float],
+    spacing_m: float,
+    height_range_m: tuple[float, float] = (6.0, 10.0),
+    keep=None,
+    name: str = "street_trees",
+    first_instance_id: int = 1,
+) -> list[InstanceGroup]:
+    """An avenue: deciduous trees ``offset_m`` behind the waterline, about ``spacing_m`` apart.
+
+    ``keep`` maps (N, 3) positions to a boolean mask of trees to plant.
+    """
+    protos, _ = tree_prototypes(rng, 4, 0.0, 0.0)
+    x = np.arange(x_range_m[0], x_range_m[1], spacing_m)
+    x = x + rng.uniform(-0.1, 0.1, len(x)) * spacing_m
+    n = len(x)
+    heights = rng.uniform(*height_range_m, n)
+    yaw = rng.uniform(0.0, 2.0 * math.pi, n)
+    which = rng.integers(0, len(protos), n)
+    z = np.interp(offset_m, *profile.nodes()) - 0.1
+    pos = np.stack([x, shoreline.y(x) + offset_m, np.full(n, z)], axis=1)
+    mask = np.ones(n, dtype=bool) if keep is None else keep(pos)
+    xfs = (
+        np.stack(
+            [
+                tree_transform(
+                    pos[i], yaw[i], np.full(3, heights[i] / REFERENCE_HEIGHT_M), 0.0, (0, 0)
+                )
+                for i in range(n)
+            ]
+        )
+        if n
+        else np.zeros((0, 4, 4))
+    )
+    ids = first_instance_id + np.arange(n)
+    return group_by_prototype(name, protos, np.where(mask, which, -1), xfs, ids)

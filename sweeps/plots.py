@@ -57,6 +57,8 @@ def error_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
             (line,) = ax.plot(xs, med, marker="o", ms=3, label=det)
             ax.fill_between(xs, med, p95, color=line.get_color(), alpha=0.12)
     ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel(AXIS_LABELS.get(axis, axis))
     ax.set_ylabel("mean abs. row error, eq. (16) (px)")
     ax.set_title("median over samples; band up to the 95th percentile (failures excluded)")

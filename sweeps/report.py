@@ -177,7 +177,11 @@ def paper_section(sweep_dir: Path, samples_dir: Path, rows) -> str:
             f"{PAPER[key]['mean_gap_px']} px).</p>"
         )
         body = []
-        for c in comp:
+        shown = sorted(comp, key=lambda c: (c["sample_id"].split("_")[0], c["elevation"]))
+        if len(shown) > 6:
+            shown = [shown[k] for k in np.linspace(0, len(shown) - 1, 6).round().astype(int)]
+            parts.append(f"<p class=note>Six of the {len(comp)} images, evenly spread.</p>")
+        for c in shown:
             for name in ("wei2018", versus, "truth"):
                 body.append(
                     [

@@ -158,7 +158,7 @@ def test_labels_agree_with_mitsuba_shape_index_aov(variant):
     spec = SceneSpec.from_dict(
         {
             "camera": {"width_px": 352, "height_px": 144},
-            "content": {"preset": "lake", "params": {"bank_distance_m": 30}},
+            "content": {"preset": "lake", "params": {"bank_distance_m": 120}},
         }
     )
     scene = build_scene(spec)
