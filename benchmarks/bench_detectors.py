@@ -10,7 +10,10 @@ once per frame after two warm-up calls; the table shows the median and 90th
 percentile over frames, the target of issue 5, the paper's 18 s per 279 x 695 image
 (MATLAB R2015b, 3.4 GHz) divided by our median (the two images have nearly the same
 pixel count: 193,905 vs 202,752), the share of frames with a detection, and their
-mean eq. (16) error against the synthetic truth.
+mean eq. (16) error against the synthetic truth. ``--rendered DIR`` times rendered
+samples instead (every ``DIR/*/image.png`` with its ``waterline.json``, e.g. a dataset
+written by ``render-scenes``), cycled to ``--frames`` frames; the error is then against
+the ray-cast truth.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUME
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
+import json  # noqa: E402
 import platform  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -61,6 +65,20 @@ def frames(n: int, curved: bool, seed: int = 0) -> list[Scene]:
     return out
 
 
+def rendered_frames(root: Path, n: int) -> list[Scene]:
+    """Rendered samples under ``root`` (``*/image.png`` + ``*/waterline.json``), cycled to ``n``."""
+    out = []
+    for truth in sorted(root.glob("*/waterline.json")):
+        bgr = cv2.imread(str(truth.parent / "image.png"), cv2.IMREAD_COLOR)
+        if bgr is None:
+            continue
+        y = [np.nan if v is None else float(v) for v in json.loads(truth.read_text())["y"]]
+        out.append(Scene(np.ascontiguousarray(bgr[:, :, ::-1]), np.asarray(y), np.asarray(y)))
+    if not out:
+        raise SystemExit(f"no rendered samples (image.png + waterline.json) under {root}")
+    return [out[k % len(out)] for k in range(n)]
+
+
 def cpu_name() -> str:
     """CPU model from /proc/cpuinfo where available."""
     try:
@@ -87,7 +105,9 @@ def time_method(method: str, scenes: list[Scene]) -> tuple[np.ndarray, float, fl
         wl = detect(sc.image, method)
         times.append(time.perf_counter() - t0)
         if wl.ok:
-            errors.append(float(np.nanmean(np.abs(wl.y - sc.waterline))))
+            both = np.isfinite(wl.y) & np.isfinite(sc.waterline)
+            if both.any():
+                errors.append(float(np.mean(np.abs(wl.y[both] - sc.waterline[both]))))
     err = float(np.mean(errors)) if errors else float("nan")
     return np.asarray(times), len(errors) / len(scenes), err
 
@@ -97,10 +117,16 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=60, help="frames per method (>= 50)")
     ap.add_argument("--methods", default=",".join(available_methods()))
     ap.add_argument("--curved", action="store_true", help="curved waterlines")
+    ap.add_argument("--rendered", type=Path, help="time rendered samples from this folder")
     args = ap.parse_args()
-    scenes = frames(args.frames, args.curved)
+    if args.rendered:
+        scenes = rendered_frames(args.rendered, args.frames)
+        kind = f"rendered ({args.rendered.name}, cycled)"
+    else:
+        scenes = frames(args.frames, args.curved)
+        kind = f"synthetic {'curved' if args.curved else 'straight'}"
     print(
-        f"# {args.frames} synthetic {'curved' if args.curved else 'straight'} frames, 704x288, "
+        f"# {args.frames} {kind} frames, 704x288, "
         f"one thread; {cpu_name()}; {machine_line()}; numpy {np.__version__}, "
         f"OpenCV {cv2.__version__}"
     )

@@ -1,4 +1,4 @@
-"""Waterline detectors: Wei & He 2018, its ablations, better optimisers and classic peers.
+"""Waterline detectors: Wei & He 2018, its ablations, better optimisers, robust methods, peers.
 
 Input is one ``(H, W, 3) uint8`` RGB image; output a :class:`Waterline`. Methods are
 registered by name::
@@ -21,7 +21,7 @@ import numpy as np
 from .base import STATUS_NONE, STATUS_OK, Waterline, available_methods, get_detector
 
 # importing a method module registers its detectors; this order is available_methods()'s
-for _module in ("wei2018", "global_line", "curve", "classic"):
+for _module in ("wei2018", "global_line", "curve", "robust", "robust_curve", "classic"):
     importlib.import_module(f".{_module}", __name__)
 
 __all__ = [

@@ -154,16 +154,26 @@ class CannyHoughParams:
     blur_sigma : float
         Gaussian pre-blur, px. 1.5.
     canny_high : float or None
-        Canny's upper threshold on the Sobel gradient magnitude; None: Otsu's threshold
-        of the blurred gray image, floored at ``min_canny_high`` (the usual
-        automatic choice); the lower threshold is half of it.
+        Canny's upper threshold on the L2 Sobel gradient magnitude; None: the
+        ``non_edge_fraction`` quantile of that magnitude (MATLAB ``edge(I, 'canny')``'s
+        rule), floored at ``min_canny_high``. (The earlier automatic choice, Otsu's
+        threshold of the *intensity* histogram, is an intensity, not a gradient: it
+        scaled with scene brightness, ~110 on the rendered frames whose 90th gradient
+        percentile is 20-66, so dark backlit waterlines produced no edge.)
+    non_edge_fraction : float
+        Share of pixels below the automatic upper threshold. 0.7 (MATLAB's default).
+    low_ratio : float
+        Lower hysteresis threshold as a share of the upper. 0.4 (MATLAB's default).
     min_canny_high : float
         Floor of the automatic threshold: flat or barely textured images give no edges.
-        40.
+        40 (a step of ~19 gray levels after the 1.5-px blur).
     max_tilt_deg : float
         Only lines within this angle of horizontal. 30.
     min_votes : float
         Votes the line needs, as a share of the image width. 0.4.
+    chance_factor : float
+        ... and at least this many times the votes a random line gets from the image's
+        edge density (``density * W``). 3.
     band_px : float
         Edge pixels within this distance of the Hough line are fitted by least squares
         (sub-pixel line). 2.
@@ -171,10 +181,35 @@ class CannyHoughParams:
 
     blur_sigma: float = 1.5
     canny_high: float | None = None
+    non_edge_fraction: float = 0.7
+    low_ratio: float = 0.4
     min_canny_high: float = 40.0
     max_tilt_deg: float = 30.0
     min_votes: float = 0.4
+    chance_factor: float = 3.0
     band_px: float = 2.0
+
+
+def auto_canny_high(blurred: np.ndarray, non_edge_fraction: float) -> float:
+    """Canny's upper threshold as a quantile of the gradient magnitude (MATLAB's rule).
+
+    Parameters
+    ----------
+    blurred : (H, W) ndarray of uint8
+        The pre-blurred gray image Canny runs on.
+    non_edge_fraction : float
+        Share of pixels whose L2 Sobel magnitude lies below the threshold.
+
+    Returns
+    -------
+    float
+        The ``non_edge_fraction`` quantile of ``hypot(Sobel_x, Sobel_y)`` (the magnitude
+        ``cv2.Canny(..., L2gradient=True)`` thresholds).
+    """
+    check_plane(blurred, "blurred")
+    gx = cv2.Sobel(blurred, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(blurred, cv2.CV_32F, 0, 1, ksize=3)
+    return float(np.quantile(cv2.magnitude(gx, gy), non_edge_fraction))
 
 
 def hough_to_line(rho: float, theta: float) -> tuple[float, float]:
@@ -193,17 +228,20 @@ def _canny_hough(image: np.ndarray, p: CannyHoughParams) -> Outcome:
     h, w = gray8.shape
     blurred = cv2.GaussianBlur(gray8, (0, 0), p.blur_sigma)
     if p.canny_high is None:
-        otsu, _ = cv2.threshold(blurred, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
-        high = max(float(otsu), p.min_canny_high)
+        high = max(auto_canny_high(blurred, p.non_edge_fraction), p.min_canny_high)
     else:
         high = float(p.canny_high)
-    edges = cv2.Canny(blurred, 0.5 * high, high, L2gradient=True)
+    edges = cv2.Canny(blurred, p.low_ratio * high, high, L2gradient=True)
     diags = {"edges": edges}
     n_edges = int(np.count_nonzero(edges))
     model: dict = {"kind": "line", "canny_high": high, "edge_pixels": n_edges}
     if n_edges == 0:
         return not_found(w, "Canny found no edges", model, diags)
-    votes = max(1, int(p.min_votes * w))
+    # a line must also beat chance: in a random edge field of density rho a 1-px line
+    # collects ~rho W votes, so noise (edges everywhere) gives no line
+    density = n_edges / float(h * w)
+    votes = max(1, int(p.min_votes * w), int(math.ceil(p.chance_factor * density * w)))
+    model["min_votes_px"] = votes
     tilt = math.radians(p.max_tilt_deg)
     lines = cv2.HoughLines(
         edges,
@@ -216,7 +254,8 @@ def _canny_hough(image: np.ndarray, p: CannyHoughParams) -> Outcome:
     if lines is None or len(lines) == 0:
         return not_found(
             w,
-            f"no near-horizontal Hough line with >= {votes} votes ({p.min_votes:.0%} of W)",
+            f"no near-horizontal Hough line with >= {votes} votes (max of {p.min_votes:.0%} "
+            f"of W and {p.chance_factor:g} x the edge density {density:.1%} x W)",
             model,
             diags,
         )

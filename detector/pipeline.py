@@ -17,7 +17,13 @@ from .base import Outcome, found, not_found
 from .energy import ColumnSums, column_sums
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, intrinsic_image, luma
 from .shadow import check_hsv_shadow, hsv_shadow_mask, region_rgb_means, verify_shadow
-from .threshold import background_mask, find_trough, histogram, smooth_histogram
+from .threshold import (
+    background_mask,
+    find_trough,
+    histogram,
+    relative_sigma,
+    smooth_histogram,
+)
 
 _CHOICES = {
     "background": ("intrinsic", "gray", "none"),
@@ -53,7 +59,9 @@ class PipelineParams:
         the BT.601 gray image (``wei2018-gray``, the paper's Table 3), or no
         background removal at all.
     hist_sigma, trough_ratio, min_mode_fraction : float
-        Histogram smoothing (bins) and the "clear trough" test (see :mod:`detector.threshold`).
+        Histogram smoothing, in bins of the image's used range stretched to 256 bins
+        (:func:`~detector.threshold.relative_sigma`), and the "clear trough" test; the
+        threshold is the lowest clear trough (see :mod:`detector.threshold`).
     min_domain_fraction : float
         Fewer segmented pixels than this share of the image: no waterline. 2 %.
     shadow_test : {"tam", "hsv", "none"}
@@ -157,9 +165,15 @@ def segment(image: np.ndarray, p: PipelineParams) -> Segmentation:
             side = "low"  # eq. (5) maps bluish sky and water to low values
         else:
             values, side = gray, "high"  # sky and bright water are bright in gray
-        hist = smooth_histogram(histogram(values), p.hist_sigma)
+        raw = histogram(values)
+        sigma = relative_sigma(raw, p.hist_sigma)  # bins of the used range
+        hist = smooth_histogram(raw, sigma)
+        diags["histogram_sigma"] = sigma
         trough = find_trough(
-            hist, trough_ratio=p.trough_ratio, min_mode_fraction=p.min_mode_fraction
+            hist,
+            trough_ratio=p.trough_ratio,
+            min_mode_fraction=p.min_mode_fraction,
+            background=side,
         )
         diags["histogram"] = hist
         threshold, note = trough.threshold, trough.reason
@@ -191,6 +205,7 @@ def prepare(image: np.ndarray, p: PipelineParams) -> tuple[Segmentation, dict, O
         "whole_image": seg.threshold is None,
         "segmentation_note": seg.note,
         "domain_fraction": round(seg.domain_fraction, 6),
+        "histogram_sigma": seg.diagnostics.get("histogram_sigma"),
     }
     problem = domain_problem(seg, p)
     early = not_found(seg.domain.shape[1], problem, model, seg.diagnostics) if problem else None

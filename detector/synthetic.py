@@ -141,3 +141,72 @@ def make_scene(
     img += noise_sigma * rng.standard_normal(img.shape)
     image = np.clip(np.rint(img), 0, 255).astype(np.uint8)
     return Scene(image, wl, sky)
+
+
+def make_reflection_scene(
+    height: int = 288,
+    width: int = 704,
+    *,
+    waterline_row: float | None = None,
+    slope: float = 0.0,
+    bank_height: float = 90.0,
+    bank_rgb: tuple[float, float, float] = (22.0, 36.0, 22.0),
+    sky_rgb: tuple[float, float, float] = (200.0, 220.0, 240.0),
+    gain: float = 0.7,
+    body_rgb: tuple[float, float, float] = (24.0, 30.0, 30.0),
+    bank_texture: float = 0.35,
+    noise_sigma: float = 2.0,
+    seed: int = 0,
+) -> Scene:
+    """Draw calm water mirroring a bank, as the renders show it: no darker cast shadow.
+
+    Top to bottom: sky, a textured (backlit, dark) bank of ``bank_height`` rows above the
+    waterline, its mirror image in the water, the mirrored sky. Water pixels are ``gain``
+    times the mirrored radiance plus the water's ``body_rgb`` (scattering in the water
+    body), so with the default dark bank the water is *brighter* than the bank just
+    above it. Each row is the mean of 4 sub-rows (area anti-aliasing), so the waterline
+    ``y[j]`` is exact to the sub-row sampling.
+
+    Parameters
+    ----------
+    height, width : int
+    waterline_row : float, optional
+        Waterline row at ``x = W/2``; default ``0.55 H``.
+    slope : float
+        Tilt, rows per column.
+    bank_height : float
+        Height of the bank above the waterline, rows (the sky starts above it).
+    bank_rgb, sky_rgb, body_rgb : 3 floats
+        Mean bank colour, sky colour, the water body's additive colour.
+    gain : float
+        Reflectance of the water surface (Fresnel), applied to the mirrored radiance.
+    bank_texture : float
+        Relative amplitude of the bank's texture (varies along rows and columns).
+    noise_sigma : float
+        Gaussian sensor noise, gray levels.
+    seed : int
+
+    Returns
+    -------
+    Scene
+        ``skyline`` is the top of the bank.
+    """
+    rng = np.random.default_rng(seed)
+    h, w = height, width
+    x = np.arange(w, dtype=np.float64) + 0.5
+    y0 = 0.55 * h if waterline_row is None else float(waterline_row)
+    wl = y0 + slope * (x - 0.5 * w)
+    tex = texture(4 * h, w, rng, 3.0)  # indexed by height above the waterline, 1/4 rows
+    sub = (np.arange(4 * h, dtype=np.float64)[:, None] + 0.5) / 4.0  # sub-row centres
+    above = wl[None, :] - sub  # height above the waterline (negative in the water)
+    dist = np.abs(above)  # mirror: the water shows the point as far above the waterline
+    k = np.clip((4.0 * dist).astype(np.intp), 0, 4 * h - 1)
+    bank_px = np.asarray(bank_rgb) * (1.0 + bank_texture * tex[k, np.arange(w)])[..., None]
+    sky_px = np.broadcast_to(np.asarray(sky_rgb), bank_px.shape)
+    radiance = np.where((dist < bank_height)[..., None], bank_px, sky_px)
+    water = (above < 0)[..., None]
+    img = np.where(water, gain * radiance + np.asarray(body_rgb), radiance)
+    img = img.reshape(h, 4, w, 3).mean(axis=1)
+    img += noise_sigma * rng.standard_normal(img.shape)
+    image = np.clip(np.rint(img), 0, 255).astype(np.uint8)
+    return Scene(image, wl, wl - bank_height)

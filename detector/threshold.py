@@ -8,16 +8,29 @@ removed before the energy minimisation. When the histogram shows no clear trough
 
 Choices the paper leaves open
 -----------------------------
-* Smoothing: a Gaussian of ``sigma = 2`` bins. Raw 256-bin histograms of textured
-  scenes have single-bin spikes (quantisation, JPEG/sensor noise) that would each
-  count as a peak; 2 bins is ~0.09 in eq. (5) units with the fixed mapping, well
-  below the ~1.5 separating sky from vegetation, so real modes survive.
-* Which peaks: the two with the largest topographic prominence; the trough is the
-  minimum of the smoothed curve between them (the middle of the run when the minimum
-  is a flat gap).
-* "Clear": the trough must be at most ``trough_ratio = 0.5`` of the lower peak, and
-  each side must hold at least ``min_mode_fraction = 5 %`` of the pixels; otherwise
-  there is no threshold and the caller falls back to the whole image.
+* Smoothing width, *relative to the used range*. The paper's histogram (its Fig. 3)
+  spans 0..255 with its two modes spread across it; with the fixed mapping of
+  :mod:`detector.intrinsic` a natural frame occupies only ~40-60 of the 256 bins, so a
+  Gaussian of 2 absolute bins would be ~5 % of the used range and merges modes a few
+  bins apart (on the rendered lake scenes: sky ~116, water ~123, vegetation ~137 in a
+  used range of ~112..151, smoothed into one mode). ``sigma`` is therefore given in
+  bins of the image's own used range (0.5-99.5 percentiles) stretched to 256 bins,
+  :func:`relative_sigma`; ``hist_sigma = 2`` such bins is ~0.8 % of the used range
+  (0.3-0.5 absolute bins on those frames), floored at 0.25 absolute bins; the used
+  range is read off the raw histogram (to one bin), not from a sort of the pixels. This only
+  rescales the smoothing; the axis keeps its fixed meaning.
+* Which trough. The background is the sky and the bright water, the *low* end of
+  eq. (5) (bluish), and the bank and its shadows are everything above it. With more
+  than two modes (sky, water and vegetation are three on the renders) the threshold is
+  the *lowest* clear trough: the first valley, from the low end, that is clear. The
+  previous choice (between the two most prominent peaks) could pick water against
+  vegetation, removing the water that holds the cast shadow ``R_d``, or put the
+  threshold in the middle of the water mode. For a bright background (the gray image
+  of ``wei2018-gray``) the rule is mirrored: the first clear valley from the high end.
+* "Clear": the valley's minimum (middle of the run when flat) is at most
+  ``trough_ratio = 0.5`` of the highest peak on *each* side, and each side holds at
+  least ``min_mode_fraction = 5 %`` of the pixels. No clear valley: no threshold, and
+  the caller falls back to the whole image.
 """
 
 from __future__ import annotations
@@ -32,6 +45,8 @@ from scipy.signal import find_peaks
 from .base import check_plane
 
 N_BINS = 256
+#: Smallest smoothing width in absolute bins (keeps single-bin quantisation spikes out).
+MIN_SIGMA_BINS = 0.25
 
 
 @dataclass(frozen=True)
@@ -43,7 +58,8 @@ class Trough:
     threshold : float or None
         Threshold on the 0..255 axis (bin centre of the trough), None when unclear.
     peaks : tuple of int
-        The (up to two) peak bins used, ascending.
+        The highest bins left and right of the chosen valley (or the peaks found when
+        none is clear), ascending.
     reason : str
         Why no clear trough was found; empty otherwise.
     """
@@ -84,47 +100,95 @@ def smooth_histogram(hist: np.ndarray, sigma: float) -> np.ndarray:
     return gaussian_filter1d(np.asarray(hist, dtype=np.float64), sigma, mode="constant")
 
 
+def relative_sigma(hist: np.ndarray, sigma: float, floor: float = MIN_SIGMA_BINS) -> float:
+    """Smoothing width in absolute bins for ``sigma`` bins of the image's used range.
+
+    Parameters
+    ----------
+    hist : (N,) ndarray of float
+        Raw histogram of the image on the 0..255 axis (:func:`histogram`).
+    sigma : float
+        Width in bins of the used range (the bins holding the 0.5-99.5 % of the
+        pixels) stretched to 256 bins.
+    floor : float
+        Smallest width returned, absolute bins.
+
+    Returns
+    -------
+    float
+        ``sigma * used_range / 255``, at least ``floor``; 0 when ``sigma <= 0`` or the
+        histogram is empty.
+    """
+    hist = np.asarray(hist, dtype=np.float64)
+    total = float(hist.sum())
+    if sigma <= 0 or total <= 0:
+        return 0.0
+    cum = np.cumsum(hist) / total
+    lo = int(np.searchsorted(cum, 0.005))  # first bin reaching 0.5 %
+    hi = int(np.searchsorted(cum, 0.995)) + 1  # end of the bin reaching 99.5 %
+    return max(sigma * (hi - lo) / (N_BINS - 1.0), floor)
+
+
+def _valleys(hist: np.ndarray, peaks: np.ndarray) -> list[int]:
+    """Bin of the minimum between each pair of neighbouring peaks (middle of a flat run)."""
+    out = []
+    for p1, p2 in zip(peaks[:-1], peaks[1:], strict=True):
+        between = hist[p1 : p2 + 1]
+        run = np.flatnonzero(between == between.min())
+        out.append(int(p1 + run[len(run) // 2]))
+    return out
+
+
 def find_trough(
-    hist: np.ndarray, *, trough_ratio: float = 0.5, min_mode_fraction: float = 0.05
+    hist: np.ndarray,
+    *,
+    trough_ratio: float = 0.5,
+    min_mode_fraction: float = 0.05,
+    background: str = "low",
 ) -> Trough:
-    """Trough between the two most prominent peaks of a (smoothed) histogram.
+    """Clear trough nearest the background's end: the background/foreground threshold.
 
     Parameters
     ----------
     hist : (N,) ndarray of float
         Smoothed histogram.
     trough_ratio : float
-        The trough counts at most this fraction of the lower of the two peaks.
+        The valley counts at most this fraction of the highest peak on either side.
     min_mode_fraction : float
-        Each side of the trough holds at least this fraction of all counts.
+        Each side of the valley holds at least this fraction of all counts.
+    background : {"low", "high"}
+        Which end is background: valleys are tried from that end, so the threshold cuts
+        off the most extreme mode(s) only (``"low"``: the intrinsic image's bluish sky and
+        water; ``"high"``: the gray image's bright sky and water).
 
     Returns
     -------
     Trough
-        ``threshold`` is the trough's bin centre (``k + 0.5``), or None with a reason.
+        ``threshold`` is the valley's bin centre (``k + 0.5``), or None with a reason.
     """
+    if background not in ("low", "high"):
+        raise ValueError(f"background side must be 'low' or 'high', got {background!r}")
     hist = np.asarray(hist, dtype=np.float64)
     total = float(hist.sum())
     if total <= 0:
         return Trough(None, (), "empty histogram")
     # pad with zeros so a mode sitting in the first or last bin is still a peak
     padded = np.concatenate(([0.0], hist, [0.0]))
-    peaks, props = find_peaks(padded, prominence=1e-3 * float(hist.max()))
-    peaks = peaks - 1
+    peaks = find_peaks(padded, prominence=1e-3 * float(hist.max()))[0] - 1
     if len(peaks) < 2:
         return Trough(None, tuple(int(p) for p in peaks), "histogram has a single mode")
-    top2 = np.sort(peaks[np.argsort(props["prominences"])[-2:]])
-    p1, p2 = int(top2[0]), int(top2[1])
-    between = hist[p1 : p2 + 1]
-    low = float(between.min())
-    run = np.flatnonzero(between == low)
-    trough = p1 + int(run[len(run) // 2])
-    if low > trough_ratio * min(hist[p1], hist[p2]):
-        return Trough(None, (p1, p2), "no clear trough between the histogram peaks")
-    left = float(hist[: trough + 1].sum()) / total
-    if min(left, 1.0 - left) < min_mode_fraction:
-        return Trough(None, (p1, p2), "one histogram mode is too small to be a region")
-    return Trough(trough + 0.5, (p1, p2), "")
+    cum = np.cumsum(hist) / total
+    reason = "no clear trough between the histogram peaks"
+    valleys = _valleys(hist, peaks)  # ascending
+    for t in valleys if background == "low" else valleys[::-1]:
+        left_peak, right_peak = int(np.argmax(hist[: t + 1])), t + int(np.argmax(hist[t:]))
+        if hist[t] > trough_ratio * min(hist[left_peak], hist[right_peak]):
+            continue
+        if min(cum[t], 1.0 - cum[t]) < min_mode_fraction:
+            reason = "one histogram mode is too small to be a region"
+            continue
+        return Trough(t + 0.5, (left_peak, right_peak), "")
+    return Trough(None, tuple(int(p) for p in peaks), reason)
 
 
 def background_mask(values: np.ndarray, threshold: float, background: str = "low") -> np.ndarray:

@@ -32,7 +32,7 @@ SHADOW_CLASSES: dict[str, int] = {
 SHADOW_COLOURS: dict[str, tuple[int, int, int]] = {
     "sky": (150, 210, 255),
     "lit": (250, 230, 120),
-    "lit_water": (120, 200, 255),
+    "lit_water": (40, 150, 150),
     "self_shadow": (150, 60, 200),
     "penumbra": (220, 140, 40),
     "umbra": (120, 60, 10),

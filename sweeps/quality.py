@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from scenes.spec import SceneSpec
 from sweeps.config import SweepConfig
 from sweeps.io import atomic_write_json, atomic_write_text
 from sweeps.results import load_sample_result, to_csv
@@ -89,22 +90,18 @@ def run_quality(config: SweepConfig, out_dir: Path, reference_spp: int, **kwargs
                     "status_changed": d["status"] != other["detections"][det]["status"],
                 }
             )
-    diffs = [r["mean_abs_diff_px"] for r in rows if r["mean_abs_diff_px"] is not None]
+    def mean_diff(members: list[dict[str, Any]]) -> float | None:
+        vals = [r["mean_abs_diff_px"] for r in members if r["mean_abs_diff_px"] is not None]
+        return float(np.mean(vals)) if vals else None
+
     summary = {
-        "spp": config.spec.get("render.spp", 32),
+        "spp": config.spec.get("render.spp", SceneSpec().render.spp),
         "reference_spp": reference_spp,
         "pairs": len(rows),
-        "mean_abs_diff_px": float(np.mean(diffs)) if diffs else None,
+        "pairs_compared": sum(r["mean_abs_diff_px"] is not None for r in rows),
+        "mean_abs_diff_px": mean_diff(rows),
         "per_detector": {
-            det: float(
-                np.mean(
-                    [
-                        r["mean_abs_diff_px"]
-                        for r in rows
-                        if r["detector"] == det and r["mean_abs_diff_px"] is not None
-                    ]
-                )
-            )
+            det: mean_diff([r for r in rows if r["detector"] == det])
             for det in sorted({r["detector"] for r in rows})
         },
         "status_changes": sum(r["status_changed"] for r in rows),

@@ -170,9 +170,11 @@ def run(args: argparse.Namespace) -> int:
         from sweeps.quality import run_quality
 
         summary = run_quality(cfg, out, args.reference_spp or 256, **kwargs)
+        diff = summary["mean_abs_diff_px"]
+        diff_text = "n/a" if diff is None else f"{diff:.3f} px"
         print(
             f"{PROG}: detections at {summary['spp']} spp vs {summary['reference_spp']} spp: "
-            f"mean |diff| {summary['mean_abs_diff_px']:.3f} px over {summary['pairs']} "
+            f"mean |diff| {diff_text} over {summary['pairs_compared']} of {summary['pairs']} "
             f"sample x detector pairs ({summary['status_changes']} status changes) -> "
             f"{out / 'quality.csv'}",
             file=sys.stderr,

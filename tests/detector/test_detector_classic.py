@@ -2,6 +2,7 @@
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 
@@ -78,6 +79,27 @@ def test_canny_hough_on_a_tilted_edge():
     assert wl.ok and wl.model["a"] == pytest.approx(0.1, abs=0.01)
     # Canny marks the pixel on one side of the edge: up to ~0.5 px of bias
     assert mean_error(wl.y, sc.waterline) <= 1.0
+
+
+def test_canny_threshold_follows_the_gradients_not_the_brightness():
+    # a dark frame under a bright sky band: bank 20, water 50 gray levels. Otsu's
+    # intensity threshold (~94 here) used as Canny's gradient threshold loses the
+    # waterline's edge; the gradient quantile (floored at 40) keeps it
+    rng = np.random.default_rng(2)
+    img = np.zeros((160, 320, 3))
+    img[:30] = 220
+    img[30:90] = 20
+    img[90:] = 50
+    img = np.clip(np.rint(img + 1.5 * rng.standard_normal(img.shape)), 0, 255).astype(np.uint8)
+    gray = cv2.GaussianBlur(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), (0, 0), 1.5)
+    otsu = cv2.threshold(gray, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)[0]
+    assert otsu > 80
+    old = detect(img, "canny-hough", canny_high=otsu).diagnostics["edges"]
+    new = detect(img, "canny-hough")
+    assert new.model["canny_high"] == 40.0  # the 70 % quantile is below the floor
+    assert (old[87:93] > 0).sum() == 0 and (new.diagnostics["edges"][87:93] > 0).sum() >= 300
+    wl = detect(img[40:], "canny-hough")  # without the sky band only the waterline is left
+    assert wl.ok and abs(np.nanmedian(wl.y) - 50.0) <= 1.0
 
 
 def test_classic_methods_without_structure():

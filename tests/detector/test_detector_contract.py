@@ -17,9 +17,13 @@ METHODS = [
     "wei2018-hsv",
     "line-global",
     "curve",
+    "line-robust",
+    "curve-robust",
     "otsu-column",
     "canny-hough",
 ]
+# the paper's pipeline and its variants: a lit bank over lit water is "no shadow" for
+# them; line-robust / curve-robust use eq. (6) only as a soft score and see the edge
 SHADOW_METHODS = METHODS[:5]
 
 
@@ -105,8 +109,9 @@ def bad_images():
 @pytest.mark.parametrize("case", list(bad_images()))
 def test_bad_images_give_no_waterline(case):
     img = bad_images()[case]
-    # the classic peers look for edges, not shadows: a lit bank over lit water is a
-    # boundary for them, so "no-shadow" is only required of the shadow-based methods
+    # the classic peers and the robust methods look for edges and mirrors, not shadows:
+    # a lit bank over lit water is a boundary for them, so "no-shadow" is only required
+    # of the shadow-based methods
     methods = SHADOW_METHODS if case == "no-shadow" else METHODS
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -42,6 +42,25 @@ def test_bounds_are_inclusive_and_channelwise():
     assert not strong.ok and "more attenuation in channel(s) B" in strong.reason
 
 
+def test_blue_tinted_skylight_shadows_are_verified():
+    # a shadow is lit by the blue sky alone, so it is relatively bluer than the lit
+    # surface (Tian et al.); with a high and with a low (reddish, blue-poor) sun the
+    # channel-wise box of eq. (6) accepts it -- the bounds do not reject blue tints
+    albedo = np.array([0.3, 0.4, 0.3])
+    sky = np.array([40.0, 60.0, 110.0])
+    for sun in (np.array([250.0, 230.0, 200.0]), np.array([250.0, 180.0, 60.0])):
+        shadow, lit = albedo * sky, albedo * (sky + sun)
+        assert shadow[2] / shadow[0] > lit[2] / lit[0]  # bluer in shadow
+        check = verify_shadow(lit, shadow, A, B, 0.25, 4.0)
+        assert check.ok, check.reason
+    # only a shadow with (almost) no blue attenuation at all fails the lower bound
+    shadow = albedo * sky
+    lit = shadow + tam_attenuation(shadow, A, B) * np.array([1.0, 1.0, 0.2])
+    assert (
+        "too little attenuation in channel(s) B" in verify_shadow(lit, shadow, A, B, 0.25, 4).reason
+    )
+
+
 def test_brighter_below_and_no_difference_are_rejected():
     a, b = np.array([100.0, 100.0, 100.0]), np.array([120.0, 130.0, 125.0])
     assert "not darker" in verify_shadow(a, b, A, B, 0.25, 4.0).reason

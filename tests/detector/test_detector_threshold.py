@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 
 from detector.threshold import (
+    MIN_SIGMA_BINS,
     background_mask,
     find_trough,
     histogram,
+    relative_sigma,
     smooth_histogram,
 )
 
@@ -72,3 +74,56 @@ def test_background_side():
     assert background_mask(v, 120.0, "high").tolist() == [[False, True, True]]
     with pytest.raises(ValueError):
         background_mask(v, 1.0, "middle")
+
+
+def test_three_modes_threshold_at_the_lowest_clear_trough():
+    # sky (8 %, lowest, least prominent), water (46 %), vegetation (46 %): the background
+    # is the low end, so the threshold separates the sky from the rest; the two most
+    # prominent peaks (water, vegetation) would put it at ~150 and remove the water
+    rng = np.random.default_rng(4)
+    v = np.concatenate(
+        [rng.normal(100, 3, 800), rng.normal(130, 3, 4600), rng.normal(170, 3, 4600)]
+    )
+    t = trough_of(v)
+    assert 106 <= t.threshold <= 124 and abs(t.peaks[0] - 100) <= 3
+    # a low mode below min_mode_fraction is skipped, the next clear trough is used
+    tiny = np.concatenate([rng.normal(60, 2, 200), v[800:]])
+    t2 = trough_of(tiny)
+    assert 136 <= t2.threshold <= 164
+
+
+def test_bright_background_takes_the_highest_clear_trough():
+    # the gray ablation: background is the bright end, the rule is mirrored
+    rng = np.random.default_rng(5)
+    v = np.concatenate([rng.normal(40, 3, 3000), rng.normal(110, 3, 6200), rng.normal(180, 3, 800)])
+    hist = smooth_histogram(histogram(values_image(v)), 2.0)
+    assert 50 <= find_trough(hist).threshold <= 100  # low background: dark mode cut off
+    high = find_trough(hist, background="high")
+    assert 120 <= high.threshold <= 170 and abs(high.peaks[1] - 180) <= 3
+    with pytest.raises(ValueError, match="background side"):
+        find_trough(hist, background="middle")
+
+
+def test_relative_sigma_scales_with_the_used_range():
+    h = np.zeros(256)
+    h[100:150] = 10.0  # used range: 50 bins
+    assert relative_sigma(h, 2.0) == pytest.approx(2.0 * 50 / 255)
+    assert relative_sigma(h, 0.0) == 0.0 and relative_sigma(np.zeros(256), 2.0) == 0.0
+    h1 = np.zeros(256)
+    h1[120] = 5.0  # one level: the floor
+    assert relative_sigma(h1, 2.0) == MIN_SIGMA_BINS
+
+
+def test_relative_smoothing_keeps_modes_a_few_bins_apart():
+    # the rendered-lake histogram: sky ~116 (narrow), water ~124, vegetation ~140 in a
+    # used range of ~45 bins; 2 absolute bins merge sky and water, 2 bins of the used
+    # range (~0.3 absolute) keep them apart
+    rng = np.random.default_rng(3)
+    v = np.concatenate(
+        [rng.normal(116, 1.0, 3000), rng.normal(124, 2.0, 9000), rng.normal(140, 5, 8000)]
+    )
+    raw = histogram(values_image(v))
+    merged = find_trough(smooth_histogram(raw, 2.0))
+    assert merged.threshold > 128  # between (sky + water) and vegetation
+    kept = find_trough(smooth_histogram(raw, relative_sigma(raw, 2.0)))
+    assert 117 <= kept.threshold <= 121  # between sky and water

@@ -113,8 +113,9 @@ def test_ablations_are_the_same_method_with_one_step_swapped(scene):
     hsv = detect(scene.image, "wei2018-hsv")
     assert gray.params["background"] == "gray" and gray.params["shadow_test"] == "tam"
     assert hsv.params["background"] == "intrinsic" and hsv.params["shadow_test"] == "hsv"
-    # Table 3's failure: the gray threshold splits the bank from its shadow, so the
-    # shadow is thrown away as background and nothing verifiable is left
+    # Table 3's failure: the gray threshold removes the sky but not the lit water (as
+    # bright as the bank in gray), so the domain keeps both edges of the shadow band
+    # and the result fails eq. (6)
     assert gray.model["threshold"] is not None and not gray.ok
     # HSV detection segments this clean synthetic shadow well (the paper's failure
     # needs self-shadows and reflections); the line is then the binary mask's edge

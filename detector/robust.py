@@ -1,0 +1,386 @@
+"""``line-robust`` and ``curve-robust``: waterline detection that holds up on rendered scenes.
+
+``line-global`` and ``curve`` keep the paper's pipeline and change only the optimiser
+(a clean ablation of the gradient flow). On physically based renders that pipeline
+fails for reasons of the paper's model, not of the optimiser (see ``docs/detectors.md``,
+"On rendered scenes"): the histogram has no clear trough, so the sky stays in; the
+water below the waterline is a mirror image of the bank, often *brighter* than the
+self-shadowed bank, so no region below the line is a darker cast shadow and eq. (6)
+rejects even the true waterline. These two methods keep the paper's ideas where they
+survive and replace the rest:
+
+1. **Sky removal** by connectivity, brightness, eq. (5) chromaticity and smoothness
+   (:mod:`detector.sky`), no histogram mode needed; the boundary is constrained to lie
+   below the sky in every column.
+2. **Local evidence** (:mod:`detector.cues`) per column and row boundary, in ``[0, 1 +
+   contrast_weight]``: mirror symmetry of calm water plus ``contrast_weight`` times the
+   paper's two-region contrast restricted to bands of ``band_rows`` rows on each side
+   (luma and eq. 5 chromaticity, sign-agnostic; the smaller of ``band_rows`` and
+   ``3 band_rows``).
+3. **Exhaustive search** over all lines (``line-robust``): every line whose end rows lie
+   on a ``coarse_step`` grid, scored on blocks of ``2 block`` columns that see their best
+   evidence within half a grid step; the best ``n_candidates`` separated basins refined
+   to 1 px on ``block``-column blocks (compass search), then to ``fine_step`` on the
+   per-column evidence (Catmull-Rom interpolation between rows). ``curve-robust``
+   (:mod:`detector.robust_curve`) then runs an exact Viterbi pass on the blocks within
+   ``corridor`` rows of that line, with a total-variation cost ``lam`` per row of step
+   between neighbouring blocks, and refines each column to sub-pixel.
+4. **Soft shadow verification**: eq. (6) (as :mod:`detector.shadow` reads it) on bands of
+   ``shadow_rows`` rows above and below each candidate gives a score ``s`` in ``[0, 1]``
+   (1 inside ``[eps1 R, eps2 R]`` in every channel, halving per factor of 2 outside, 0
+   when below is not darker in some channel); candidates are ranked by ``evidence * (1 +
+   shadow_weight * s)``. A cast shadow below the line is thus a tie-breaker (it decides
+   between the top and the bottom edge of a shadow band), never a veto.
+5. **Acceptance**: the best line's mean evidence per column must reach
+   ``min_evidence`` (for ``curve-robust`` too); otherwise ``no_waterline`` with the
+   number in the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy.ndimage import maximum_filter1d
+
+from .base import Outcome, found, not_found, register
+from .cues import band_contrast, mirror_symmetry
+from .global_line import pattern_search, pick_candidates
+from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
+from .shadow import region_rgb_means, tam_attenuation
+from .sky import sky_bottom, sky_mask
+
+#: Score of a row boundary inside the sky (a penalty: below any possible evidence).
+FORBIDDEN = -2.0
+
+
+@dataclass(frozen=True)
+class RobustParams:
+    """Parameters of ``line-robust`` (``curve-robust`` adds :class:`RobustCurveParams`).
+
+    Parameters
+    ----------
+    alpha, beta : 3 floats
+        Eq. (1)'s linear shadow model (paper values), for the soft eq. (6) score.
+    offsets, eta : 3 floats, float
+        Eq. (5) (paper values), for the chromaticity feature.
+    remove_sky : bool
+        Remove the sky (:func:`~detector.sky.sky_mask`) and keep the boundary below it.
+    mirror_rows, window, mirror_floor : int, int, float
+        Mirror cue: rows per side (12), columns per window (16), noise floor (1 gray level).
+    band_rows, contrast_weight, luma_floor, chroma_floor : int, float, float, float
+        Band-contrast cue: rows per band (4), weight relative to the mirror cue (1),
+        noise floors of luma (2 gray levels) and of eq. (5) (0.02).
+    block : int
+        Columns per block of the coarse search and the DP. 8.
+    coarse_step, fine_step : float
+        End-row grid of the exhaustive line stage (4 px) and final resolution (1/8 px).
+    n_candidates : int
+        Coarse basins refined and ranked. 3.
+    shadow_weight, shadow_rows, eps1, eps2 : float, int, float, float
+        Soft eq. (6): weight ``gamma`` (0.25: a verified shadow is worth 25 % more
+        evidence), band height (16 rows), bounds (as ``wei2018``).
+    min_evidence : float
+        Mean evidence per column the best line needs. 0.2 (pure noise and striped
+        water alone reach ~0.1, the dev renders' waterlines 0.58-1.22).
+    """
+
+    alpha: tuple[float, float, float] = PAPER_ALPHA
+    beta: tuple[float, float, float] = PAPER_BETA
+    offsets: tuple[float, float, float] = PAPER_OFFSETS
+    eta: float = PAPER_ETA
+    remove_sky: bool = True
+    mirror_rows: int = 12
+    window: int = 16
+    mirror_floor: float = 1.0
+    band_rows: int = 4
+    contrast_weight: float = 1.0
+    luma_floor: float = 2.0
+    chroma_floor: float = 0.02
+    block: int = 8
+    coarse_step: float = 4.0
+    fine_step: float = 0.125
+    n_candidates: int = 3
+    shadow_weight: float = 0.25
+    shadow_rows: int = 16
+    eps1: float = 0.25
+    eps2: float = 4.0
+    min_evidence: float = 0.2
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta", "offsets"):
+            vals = tuple(float(v) for v in getattr(self, name))
+            if len(vals) != 3:
+                raise ValueError(f"{name} needs 3 values (R, G, B), got {getattr(self, name)!r}")
+            object.__setattr__(self, name, vals)
+        if any(o <= 0 for o in self.offsets):
+            raise ValueError(f"offsets must be > 0, got {self.offsets}")
+        ints = ("mirror_rows", "window", "band_rows", "block", "n_candidates", "shadow_rows")
+        if any(int(getattr(self, n)) < 1 for n in ints):
+            raise ValueError(f"{', '.join(ints)} must be >= 1")
+        if not (self.coarse_step >= 1 and 0 < self.fine_step <= 1):
+            raise ValueError("need coarse_step >= 1 and 0 < fine_step <= 1")
+        if not 0 <= self.eps1 < self.eps2:
+            raise ValueError(f"need 0 <= eps1 < eps2, got eps1={self.eps1}, eps2={self.eps2}")
+        floors = (self.mirror_floor, self.luma_floor, self.chroma_floor)
+        if min(floors) <= 0 or self.contrast_weight < 0 or self.shadow_weight < 0:
+            raise ValueError("floors must be > 0, contrast_weight and shadow_weight >= 0")
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """Per-column evidence of :func:`evidence_map` and what it was made of.
+
+    Attributes
+    ----------
+    score : (H + 1, W) ndarray of float32
+        Evidence of a boundary at row ``k`` in column ``j``; :data:`FORBIDDEN` inside the sky.
+    sky : (H, W) ndarray of bool
+    domain : (H, W) ndarray of bool
+        Pixels outside the sky.
+    diagnostics : dict
+    """
+
+    score: np.ndarray
+    sky: np.ndarray
+    domain: np.ndarray
+    diagnostics: dict
+
+
+def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
+    """Sky removal and the two local cues, combined (steps 1-2 of the module docstring).
+
+    Both cues pool ``window`` columns, so they are computed on column pairs averaged
+    (half the work, the windows still span ``window`` px) and repeated back to full
+    width; frames narrower than 64 px are used as they are.
+    """
+    h, w = image.shape[:2]
+    gray = luma(image)
+    chroma = log_chromaticity(image, p.offsets, p.eta)
+    halve = w >= 64
+    win = max(1, p.window // 2) if halve else p.window
+    g, c = (_pairs(a) for a in (gray, chroma)) if halve else (gray, chroma)
+    # mirror cue on the horizontally high-passed gray image: the mirror image of a bank
+    # (trunks, crowns, bushes) varies along the row, while a horizontally uniform
+    # profile (ripples seen at grazing angles, a smooth brightness extremum) is
+    # symmetric about many rows without being a reflection
+    highpass = g - cv2.boxFilter(g, -1, (win, 1), borderType=cv2.BORDER_REFLECT)
+    mirror = mirror_symmetry(highpass, p.mirror_rows, win, p.mirror_floor)
+    # two band heights, the smaller contrast counts: a boundary between two extended
+    # regions shows at both, a periodic texture (ripples) only at the small one
+    feats, floors = [g, c], [p.luma_floor, p.chroma_floor]
+    contrast = np.minimum(
+        band_contrast(feats, floors, p.band_rows, win),
+        band_contrast(feats, floors, 3 * p.band_rows, win),
+    )
+    score = mirror + np.float32(p.contrast_weight) * contrast
+    if halve:
+        score = np.repeat(score, 2, axis=1)
+        if w % 2:
+            score = np.concatenate((score, score[:, -1:]), axis=1)
+    sky = sky_mask(image, gray=gray, chroma=chroma) if p.remove_sky else np.zeros((h, w), bool)
+    if sky.any():
+        score[np.arange(h + 1)[:, None] < sky_bottom(sky)[None, :]] = FORBIDDEN
+    diags = {"gray": gray, "sky": sky, "mirror": mirror, "contrast": contrast, "evidence": score}
+    return Evidence(score, sky, ~sky, diags)
+
+
+def _pairs(a: np.ndarray) -> np.ndarray:
+    """Mean of neighbouring column pairs (a trailing odd column is dropped), float32."""
+    a = np.asarray(a, dtype=np.float32)
+    w2 = 2 * (a.shape[1] // 2)
+    return (a[:, 0:w2:2] + a[:, 1:w2:2]) * np.float32(0.5)
+
+
+def _line_rows(yl: np.ndarray, yr: np.ndarray, x: np.ndarray, width: int) -> np.ndarray:
+    """Rows ``(L, len(x))`` of the lines through ``(0, yl)`` and ``(W, yr)`` at columns ``x``."""
+    yl = np.asarray(yl, dtype=np.float64)[:, None]
+    yr = np.asarray(yr, dtype=np.float64)[:, None]
+    return yl + (yr - yl) * (x[None, :] / width)
+
+
+def pad_rows(score: np.ndarray) -> np.ndarray:
+    """``score`` with its first row repeated once above and its last row twice below."""
+    return np.concatenate((score[:1], score, score[-1:], score[-1:]), axis=0)
+
+
+def interpolated_total(
+    score: np.ndarray, y: np.ndarray, padded: np.ndarray | None = None
+) -> np.ndarray:
+    """``sum_j score_j(y_j)``, Catmull-Rom interpolation between rows, shape ``y.shape[:-1]``.
+
+    The cubic through the four nearest rows passes through the samples and is
+    continuous with a continuous slope, so the compass search of the fine stage sees
+    no steps between rows. The end rows are repeated, so nothing is extrapolated.
+
+    Parameters
+    ----------
+    score : (H + 1, W) ndarray
+    y : (..., W) ndarray of float
+        Boundaries (clipped to ``[0, H]``).
+    padded : ndarray, optional
+        ``pad_rows(score)``, when the caller evaluates many boundaries.
+    """
+    n_rows, w = score.shape
+    padded = pad_rows(score) if padded is None else padded
+    yc = np.clip(y, 0.0, n_rows - 1.0)
+    k = np.minimum(np.floor(yc).astype(np.intp), n_rows - 1)  # padded rows k .. k + 3
+    u = yc - k
+    flat = padded.ravel()
+    idx = k * w + np.arange(w)
+    p0, p1, p2, p3 = flat[idx], flat[idx + w], flat[idx + 2 * w], flat[idx + 3 * w]
+    cubic = (
+        p1
+        + 0.5 * u * (p2 - p0)
+        + u * u * (p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3)
+        + u * u * u * (1.5 * (p1 - p2) + 0.5 * (p3 - p0))
+    )
+    return cubic.sum(axis=-1)
+
+
+def shadow_score(
+    image: np.ndarray, domain: np.ndarray, y: np.ndarray, p: RobustParams
+) -> tuple[float, list[float]]:
+    """Soft eq. (6) on bands of ``shadow_rows`` rows on each side of ``y``: ``(s, d/R)``.
+
+    ``s`` is 1 when every channel's ``d/R`` lies in ``[eps1, eps2]``, ``2 ** -(log2 distance
+    to the box)`` for the worst channel otherwise, and 0 when a channel of the lower
+    band is not darker (``d <= 0``) or a band is empty.
+    """
+    rows = np.arange(image.shape[0], dtype=np.float64)[:, None] + 0.5
+    yy = np.where(np.isfinite(y), y, -1e9)[None, :]
+    band = domain & (np.abs(rows - yy) <= p.shadow_rows)
+    mean_u, mean_d, n_u, n_d = region_rgb_means(image, band, np.where(np.isfinite(y), y, -1e9))
+    if min(n_u, n_d) == 0:
+        return 0.0, [0.0, 0.0, 0.0]
+    ratio = (mean_u - mean_d) / tam_attenuation(mean_d, p.alpha, p.beta)
+    if np.any(ratio <= 0):
+        return 0.0, [round(float(r), 4) for r in ratio]
+    lo = np.log2(max(p.eps1, 1e-12) / ratio)
+    dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
+    return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]
+
+
+def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float, float, dict]:
+    """Best line ``(y at x = 0, y at x = W)`` by exhaustive search, refinement and ranking."""
+    score = ev.score
+    n_rows, w = score.shape
+    h = n_rows - 1
+    starts = np.arange(0, w, p.block)
+    block_sum = np.add.reduceat(score, starts, axis=1)  # (H + 1, B)
+
+    def table_energy(table: np.ndarray, first: np.ndarray):
+        """``(yl, yr) -> minus the evidence`` of lines on the blocks starting at ``first``."""
+        nb = first.size
+        t_b = ((0.5 * (first + np.append(first[1:], w))) / w).astype(np.float32)
+        flat, cols = table.ravel(), np.arange(nb, dtype=np.int32)
+
+        def energy(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
+            yl32 = np.asarray(yl, dtype=np.float32)[:, None]
+            rows = yl32 + (np.asarray(yr, dtype=np.float32)[:, None] - yl32) * t_b
+            rows += 0.5  # floor(y + 1/2) = nearest row boundary (y >= 0 after the clip)
+            np.clip(rows, 0.0, h + 0.25, out=rows)
+            idx = rows.astype(np.int32)
+            idx *= nb
+            idx += cols
+            return -np.take(flat, idx).sum(axis=1, dtype=np.float64)
+
+        return energy
+
+    coarse = table_energy(block_sum, starts)
+    # exhaustive stage on blocks twice as wide, each block seeing its best evidence within
+    # half a grid step, so a narrow mirror peak between two grid lines is not lost
+    wide = starts[::2]
+    reach = int(p.coarse_step // 2) * 2 + 1
+    wide_sum = maximum_filter1d(np.add.reduceat(score, wide, axis=1), reach, axis=0)
+    exhaustive = table_energy(wide_sum, wide)
+    x = np.arange(w) + 0.5
+    padded = pad_rows(score)
+
+    def fine(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
+        return -interpolated_total(score, _line_rows(yl, yr, x, w), padded)
+
+    ends = np.unique(np.append(np.arange(0.0, h, p.coarse_step), float(h)))
+    yl, yr = (g.ravel() for g in np.meshgrid(ends, ends, indexing="ij"))
+    picks = pick_candidates(yl, yr, exhaustive(yl, yr), p.n_candidates, 2.0 * p.coarse_step)
+    ranked = []
+    for cl, cr in picks:
+        left, right = pattern_search(coarse, cl, cr, 0.5 * p.coarse_step, 1.0)[:2]
+        left, right, e = pattern_search(fine, left, right, 1.0, p.fine_step)[:3]
+        if any(max(abs(left - r[1]), abs(right - r[2])) < 0.5 for r in ranked):
+            continue  # converged onto a line already ranked
+        y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
+        s, _ = shadow_score(image, ev.domain, y, p)
+        evidence = -e / w
+        ranked.append((evidence * (1.0 + p.shadow_weight * s), left, right, evidence, s))
+    ranked.sort(key=lambda t: -t[0])
+    _, left, right, best, _ = ranked[0]
+    cands = [[round(v, 4) for v in (lt, rt, ev_, s)] for _, lt, rt, ev_, s in ranked]
+    return left, right, {"candidates": cands, "line_evidence": round(best, 6)}
+
+
+def conclude_robust(
+    image: np.ndarray, ev: Evidence, y: np.ndarray, p: RobustParams, model: dict
+) -> Outcome:
+    """Acceptance and model facts shared by both methods.
+
+    The acceptance test uses the best *line's* mean evidence (``model["line_evidence"]``)
+    for both methods: a free curve collects the largest evidence of every column and
+    would lift pure noise over any fixed threshold.
+    """
+    h, w = ev.domain.shape
+    inside = np.isfinite(y) & (y >= 0.0) & (y <= h)
+    if not inside.any():
+        return not_found(w, "the boundary lies outside the image", model, ev.diagnostics)
+    yi = np.where(inside, y, 0.0)
+    allowed = ev.score[np.clip(np.rint(yi).astype(np.intp), 0, h), np.arange(w)] > FORBIDDEN
+    use = inside & allowed
+    per_col = interpolated_total(ev.score[:, use], yi[use]) / max(int(use.sum()), 1)
+    s, ratio = shadow_score(image, ev.domain, np.where(use, y, np.nan), p)
+    model.update(
+        evidence=round(float(per_col), 6) if use.any() else 0.0,
+        shadow_score=round(s, 6),
+        shadow_ratio=ratio,
+        sky_fraction=round(float(ev.sky.mean()), 6),
+    )
+    gate = float(model.get("line_evidence", 0.0))
+    if not use.any():
+        return not_found(w, "the boundary lies in the sky in every column", model, ev.diagnostics)
+    if gate < p.min_evidence:
+        return not_found(
+            w,
+            f"no waterline evidence: mean mirror-symmetry plus band contrast along the best "
+            f"line is {gate:.3f} (< {p.min_evidence:g})",
+            model,
+            ev.diagnostics,
+        )
+    return found(np.where(use, y, np.nan), model, ev.diagnostics)
+
+
+def prepare_evidence(image: np.ndarray, p: RobustParams) -> tuple[Evidence | None, Outcome | None]:
+    """Evidence map, or an early ``no_waterline`` when the sky leaves nothing to search."""
+    ev = evidence_map(image, p)
+    w = image.shape[1]
+    if not (ev.score > FORBIDDEN).any(axis=0).any() or ev.domain.mean() < 0.02:
+        return None, not_found(w, "the sky fills the frame: nothing to search", {}, ev.diagnostics)
+    return ev, None
+
+
+def _line_robust(image: np.ndarray, p: RobustParams) -> Outcome:
+    ev, early = prepare_evidence(image, p)
+    if early is not None:
+        return early
+    w = image.shape[1]
+    left, right, facts = search_line(image, ev, p)
+    a, b = (right - left) / w, left
+    model = {"kind": "line", "a": a, "b": b, **facts}
+    return conclude_robust(image, ev, a * (np.arange(w) + 0.5) + b, p, model)
+
+
+register(
+    "line-robust",
+    RobustParams,
+    "beyond the paper: sky removal by connectivity, mirror-symmetry + local band "
+    "contrast evidence, exhaustive line search, eq. (6) as a soft score",
+)(_line_robust)

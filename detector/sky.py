@@ -1,0 +1,110 @@
+"""Sky removal that does not need a two-mode histogram (used by ``line-robust``, ``curve-robust``).
+
+The paper removes the sky with a threshold at a histogram trough of the intrinsic
+image. On rendered lake scenes the sky, the sky-reflecting water and the vegetation
+are three overlapping modes (sky ~116, water ~124, trees ~137 of 255), so often no
+clear trough exists and the sky stays in. The robust methods instead use what
+makes the sky the sky in a forward-looking shoreline frame:
+
+* it is **connected to the top border** (the camera looks at the horizon, the sky is
+  above everything else, and sky seen through gaps in a canopy is still connected to
+  it through other sky pixels);
+* it is **bright**: above Otsu's threshold of the frame's luma (the sky is the light
+  source of the scene; a sunset or backlit sky is brighter still);
+* it is **bluish or neutral**, not green or yellow: eq. (5)'s log-chromaticity
+  ``log((R + 20)(G + 15) / (B + 11)^2)`` (the paper's own intrinsic image, unmapped) is at
+  most ``max_chroma = log 2``. Clear sky is ~-0.3 to 0, a whitish or yellow sunset sky
+  ~0.4, a neutral grey ~0.1-0.2; daylit foliage absorbs blue and sits at ~1.0-1.4.
+  The bound reads "red times green at most twice blue squared, relative to grey";
+* it is **smooth**: the gradient magnitude of the lightly blurred luma is below
+  ``max_gradient = 6`` gray levels per pixel (flat-shaded tree crowns are smooth too,
+  which is why colour and brightness are needed as well).
+
+Pixels meeting the last three conditions form candidate components (4-connected);
+those touching the top row and holding at least ``min_area = 0.5 %`` of the frame
+are the sky. Water reflecting the sky is bright and bluish as well, but it is not
+connected to the top border through sky-like pixels (the bank lies between), so it
+stays: the robust methods do not need it removed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+
+from .base import validate_image
+from .intrinsic import log_chromaticity, luma
+
+#: Upper bound of eq. (5)'s log-chromaticity for sky pixels (see module docstring).
+SKY_MAX_CHROMA = math.log(2.0)
+
+
+def sky_mask(
+    image: np.ndarray,
+    *,
+    max_chroma: float = SKY_MAX_CHROMA,
+    max_gradient: float = 6.0,
+    min_area: float = 0.005,
+    gray: np.ndarray | None = None,
+    chroma: np.ndarray | None = None,
+) -> np.ndarray:
+    """Pixels of the sky: bright, bluish-or-neutral, smooth and connected to the top border.
+
+    Parameters
+    ----------
+    image : (H, W, 3) ndarray of uint8
+        RGB image.
+    max_chroma : float
+        Largest eq. (5) value ``log((R+20)(G+15)/(B+11)^2)`` of a sky pixel (natural log).
+    max_gradient : float
+        Largest gradient magnitude of the sky's luma (1-px Gaussian blur, Sobel / 8), gray
+        levels per pixel.
+    min_area : float
+        A top-connected component smaller than this share of the frame is not sky.
+    gray, chroma : (H, W) ndarray of float, optional
+        Precomputed BT.601 luma and eq. (5) values of ``image`` (computed when omitted).
+
+    Returns
+    -------
+    (H, W) ndarray of bool
+        True on the sky; all False when there is none (e.g. a bank filling the top).
+    """
+    validate_image(image)
+    gray = luma(image) if gray is None else gray
+    chroma = log_chromaticity(image) if chroma is None else chroma
+    gray8 = np.clip(gray + 0.5, 0, 255).astype(np.uint8)
+    otsu, _ = cv2.threshold(gray8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
+    smooth = cv2.GaussianBlur(gray, (0, 0), 1.0)
+    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
+    grad = cv2.magnitude(gx, gy) * 0.125  # Sobel 3x3 sums 8 pixel differences
+    cand = (gray > otsu) & (chroma <= max_chroma) & (grad <= max_gradient)
+    if not cand[0].any():
+        return np.zeros(cand.shape, dtype=bool)
+    n, comp, stats, _ = cv2.connectedComponentsWithStats(cand.view(np.uint8), connectivity=4)
+    top = np.unique(comp[0][cand[0]])
+    big = top[stats[top, cv2.CC_STAT_AREA] >= min_area * cand.size]
+    if big.size == 0:
+        return np.zeros(cand.shape, dtype=bool)
+    keep = np.zeros(n, dtype=bool)
+    keep[big] = True
+    return keep[comp]
+
+
+def sky_bottom(sky: np.ndarray) -> np.ndarray:
+    """Per column, the row boundary below the lowest sky pixel (0 where a column has none).
+
+    Parameters
+    ----------
+    sky : (H, W) ndarray of bool
+
+    Returns
+    -------
+    (W,) ndarray of int
+        ``k`` such that rows ``>= k`` hold no sky in that column.
+    """
+    h = sky.shape[0]
+    has = sky.any(axis=0)
+    return np.where(has, h - np.argmax(sky[::-1], axis=0), 0).astype(np.intp)
