@@ -59,8 +59,23 @@ def flat_scene_for_truth(loaded: LoadedScene) -> LoadedScene:
     return flat
 
 
-def _as_f32(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a, dtype=np.float32)
+def _ray_batches(mi, origins: np.ndarray, directions: np.ndarray):
+    """Yield (start, end, Ray3f) over chunks of at most CHUNK_RAYS rays (JIT variants)."""
+    for s in range(0, len(origins), CHUNK_RAYS):
+        e = min(len(origins), s + CHUNK_RAYS)
+        o = np.ascontiguousarray(origins[s:e], dtype=np.float32)
+        d = np.ascontiguousarray(directions[s:e], dtype=np.float32)
+        yield (
+            s,
+            e,
+            mi.Ray3f(
+                o=mi.Point3f(o[:, 0], o[:, 1], o[:, 2]), d=mi.Vector3f(d[:, 0], d[:, 1], d[:, 2])
+            ),
+        )
+
+
+def _scalar_ray(mi, origin: np.ndarray, direction: np.ndarray):
+    return mi.Ray3f(mi.Point3f(*map(float, origin)), mi.Vector3f(*map(float, direction)))
 
 
 def cast_rays(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) -> Hits:
@@ -87,17 +102,12 @@ def cast_rays(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) 
     )
     mi = mitsuba(loaded.variant)
     if is_vectorised(loaded.variant):
-        for s in range(0, n, CHUNK_RAYS):
-            e = min(n, s + CHUNK_RAYS)
-            o, d = _as_f32(origins[s:e]), _as_f32(directions[s:e])
-            ray = mi.Ray3f(
-                o=mi.Point3f(o[:, 0], o[:, 1], o[:, 2]), d=mi.Vector3f(d[:, 0], d[:, 1], d[:, 2])
-            )
-            si = loaded.mi_scene.ray_intersect(ray)
+        for s, e, ray in _ray_batches(mi, origins, directions):
             pi = loaded.mi_scene.ray_intersect_preliminary(ray)
-            valid = np.array(si.is_valid(), dtype=bool)
+            si = pi.compute_surface_interaction(ray)
+            valid = np.array(pi.is_valid(), dtype=bool)
             out.valid[s:e] = valid
-            out.t[s:e] = np.where(valid, np.array(si.t, dtype=np.float64), np.inf)
+            out.t[s:e] = np.where(valid, np.array(pi.t, dtype=np.float64), np.inf)
             out.shape[s:e] = np.where(valid, np.array(pi.shape_index, dtype=np.int64), MISS)
             out.prim[s:e] = np.where(valid, np.array(pi.prim_index, dtype=np.int64), MISS)
             out.position[s:e] = np.array(si.p, dtype=np.float64).T
@@ -105,9 +115,7 @@ def cast_rays(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) 
     else:
         scene = loaded.mi_scene
         for k in range(n):
-            ray = mi.Ray3f(
-                mi.Point3f(*map(float, origins[k])), mi.Vector3f(*map(float, directions[k]))
-            )
+            ray = _scalar_ray(mi, origins[k], directions[k])
             pi = scene.ray_intersect_preliminary(ray)
             if not pi.is_valid():
                 continue
@@ -130,19 +138,12 @@ def rays_blocked(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarra
     out = np.zeros(n, dtype=bool)
     mi = mitsuba(loaded.variant)
     if is_vectorised(loaded.variant):
-        for s in range(0, n, CHUNK_RAYS):
-            e = min(n, s + CHUNK_RAYS)
-            o, d = _as_f32(origins[s:e]), _as_f32(directions[s:e])
-            ray = mi.Ray3f(
-                o=mi.Point3f(o[:, 0], o[:, 1], o[:, 2]), d=mi.Vector3f(d[:, 0], d[:, 1], d[:, 2])
-            )
+        for s, e, ray in _ray_batches(mi, origins, directions):
             out[s:e] = np.array(loaded.mi_scene.ray_test(ray), dtype=bool)
     else:
         scene = loaded.mi_scene
         for k in range(n):
-            ray = mi.Ray3f(
-                mi.Point3f(*map(float, origins[k])), mi.Vector3f(*map(float, directions[k]))
-            )
+            ray = _scalar_ray(mi, origins[k], directions[k])
             out[k] = bool(scene.ray_test(ray))
     return out
 

@@ -3,8 +3,11 @@
 The same grid is swept twice into ``OUT/default`` and ``OUT/reference``
 (sharing ``OUT/samples``), once at the spec's spp and once at
 ``reference_spp``. For every sample and detector, the detected rows of the two
-renders are compared column by column: the mean absolute difference must stay
-well below the errors being measured (target < 0.2 px on average).
+renders are compared column by column. The summary gives the mean absolute
+difference over all pairs and over the "working" pairs, whose reference line
+is within ``WORKING_PX`` of the truth: there render noise could pass for
+detector error (target < 0.2 px). A detector that jumps between two wrong
+boundaries shows up in the first figure, not the second.
 """
 
 from __future__ import annotations
@@ -32,7 +35,11 @@ QUALITY_COLS = [
     "mean_abs_diff_px",
     "columns",
     "status_changed",
+    "reference_error_px",
 ]
+#: A detection "works" when its reference-quality line is within this of the truth
+#: (eq. 16); render noise is judged on those, where it could pass for detector error.
+WORKING_PX = 5.0
 
 
 def _key(record: dict[str, Any]) -> tuple:
@@ -88,18 +95,30 @@ def run_quality(config: SweepConfig, out_dir: Path, reference_spp: int, **kwargs
                     else None,
                     "columns": int(both.sum()),
                     "status_changed": d["status"] != other["detections"][det]["status"],
+                    "reference_error_px": (other["detections"][det].get("score") or {}).get(
+                        "mae_px"
+                    ),
                 }
             )
+
     def mean_diff(members: list[dict[str, Any]]) -> float | None:
         vals = [r["mean_abs_diff_px"] for r in members if r["mean_abs_diff_px"] is not None]
         return float(np.mean(vals)) if vals else None
 
+    working = [
+        r
+        for r in rows
+        if r["reference_error_px"] is not None and r["reference_error_px"] <= WORKING_PX
+    ]
     summary = {
         "spp": config.spec.get("render.spp", SceneSpec().render.spp),
         "reference_spp": reference_spp,
         "pairs": len(rows),
         "pairs_compared": sum(r["mean_abs_diff_px"] is not None for r in rows),
         "mean_abs_diff_px": mean_diff(rows),
+        "working_px": WORKING_PX,
+        "pairs_working": len(working),
+        "mean_abs_diff_px_working": mean_diff(working),
         "per_detector": {
             det: mean_diff([r for r in rows if r["detector"] == det])
             for det in sorted({r["detector"] for r in rows})

@@ -81,9 +81,12 @@ def findings(rows: list[dict[str, Any]]) -> list[str]:
             f"Lowest median error: <b>{ranked[0][0]}</b> ({ranked[0][5]:.2f} px); highest: "
             f"{ranked[-1][0]} ({ranked[-1][5]:.2f} px)."
         )
+    always = [d for d, s in sorted(summary.items()) if s[1] and s[2] == s[1]]
+    if always:
+        out.append(f"No waterline on any sample: {', '.join(always)}.")
     for det, s in sorted(summary.items()):
         fails = [r for r in rows if r["detector"] == det and r["has_truth"] and r["failed"]]
-        if fails:
+        if fails and det not in always:
             els = sorted({r["sun_elevation_deg"] for r in fails})
             out.append(
                 f"{det} returned no waterline on {len(fails)} of {s[1]} samples "
@@ -91,6 +94,21 @@ def findings(rows: list[dict[str, Any]]) -> list[str]:
                 f"{'...' if len(els) > 8 else ''})."
             )
     base = summary.get("wei2018")
+    found = sorted(
+        (s for d, s in summary.items() if s[5] is not None and (s[3] or 0) < 0.5),
+        key=lambda s: s[5],
+    )
+    if found:
+        out.append(
+            "Returned a line on most samples: "
+            + ", ".join(f"{s[0]} (failure rate {s[3]:.0%}, median {s[5]:.2f} px)" for s in found)
+            + "."
+        )
+    if base and base[4] is None:
+        out.append(
+            "wei2018 (the paper's method) found no verified waterline on any scored "
+            "sample of this sweep."
+        )
     if base and base[4] is not None:
         better = [
             d
@@ -171,10 +189,20 @@ def paper_section(sweep_dir: Path, samples_dir: Path, rows) -> str:
             continue
         versus = PAPER[key]["versus"]
         gaps = [c["mean_gap_px"] for c in comp if c["mean_gap_px"] is not None]
+        errs = {
+            n: [c[f"error_{n}"] for c in comp if c[f"error_{n}"] is not None]
+            for n in ("wei2018", versus)
+        }
+
+        def mean(values: list[float]) -> float | None:
+            return float(np.mean(values)) if values else None
+
         parts.append(
-            f"<h3>{title}</h3><p>Mean gap between the lines over {len(gaps)} images: "
-            f"<b>{_fmt(float(np.mean(gaps)) if gaps else None)} px</b> (paper "
-            f"{PAPER[key]['mean_gap_px']} px).</p>"
+            f"<h3>{title}</h3><p>Mean gap between the lines over the {len(gaps)} of "
+            f"{len(comp)} images where both found one: <b>{_fmt(mean(gaps))} px</b> (paper "
+            f"{PAPER[key]['mean_gap_px']} px). Mean error against the truth: wei2018 "
+            f"{_fmt(mean(errs['wei2018']))} px on {len(errs['wei2018'])} images, {versus} "
+            f"{_fmt(mean(errs[versus]))} px on {len(errs[versus])}.</p>"
         )
         body = []
         shown = sorted(comp, key=lambda c: (c["sample_id"].split("_")[0], c["elevation"]))

@@ -18,6 +18,7 @@ folder are refused (a lock).
 
 from __future__ import annotations
 
+import hashlib
 import sys
 import time
 from collections import defaultdict
@@ -77,10 +78,24 @@ def sample_params(spec: SceneSpec, config: SweepConfig, entry: dict[str, Any]) -
     }
 
 
-def _covered(record: dict[str, Any] | None, spec: SceneSpec, detectors: list[str]) -> bool:
+def detector_fingerprint() -> str:
+    """Hash of the detector package's source: results of other code are not reused."""
+    import detector
+
+    digest = hashlib.sha256()
+    for path in sorted(Path(detector.__file__).parent.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _covered(
+    record: dict[str, Any] | None, spec: SceneSpec, detectors: list[str], fingerprint: str
+) -> bool:
     return (
         record is not None
         and record["params"].get("spec_hash") == spec.content_hash()
+        and record.get("detector_fingerprint") == fingerprint
         and all(d in record["detections"] for d in detectors)
     )
 
@@ -108,13 +123,14 @@ def run_sweep(
     specs = config.specs()
     detectors = config.detector_names(available or available_methods())
     by_id = {sample_id(s): s for s in specs}
+    fingerprint = detector_fingerprint()
     t_start = time.perf_counter()
     with DatasetLock(out_dir), DatasetWriter(samples_dir) as writer:
         tasks, skipped = [], 0
         for sid, spec in by_id.items():
             record = load_sample_result(out_dir, sid)
             need_render = not writer.is_done(spec)
-            if not need_render and _covered(record, spec, detectors):
+            if not need_render and _covered(record, spec, detectors, fingerprint):
                 skipped += 1
                 continue
             tasks.append(
@@ -160,6 +176,7 @@ def run_sweep(
                         "render": sum(entry["timings_s"].values()),
                         "truth": sum(entry.get("timings_truth_s", {}).values()),
                     },
+                    "detector_fingerprint": fingerprint,
                     "detections": res.detections,
                 },
             )

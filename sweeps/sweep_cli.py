@@ -170,13 +170,15 @@ def run(args: argparse.Namespace) -> int:
         from sweeps.quality import run_quality
 
         summary = run_quality(cfg, out, args.reference_spp or 256, **kwargs)
-        diff = summary["mean_abs_diff_px"]
-        diff_text = "n/a" if diff is None else f"{diff:.3f} px"
+        def px(v):
+            return "n/a" if v is None else f"{v:.3f} px"
+
         print(
             f"{PROG}: detections at {summary['spp']} spp vs {summary['reference_spp']} spp: "
-            f"mean |diff| {diff_text} over {summary['pairs_compared']} of {summary['pairs']} "
-            f"sample x detector pairs ({summary['status_changes']} status changes) -> "
-            f"{out / 'quality.csv'}",
+            f"mean |diff| {px(summary['mean_abs_diff_px_working'])} over the "
+            f"{summary['pairs_working']} pairs within {summary['working_px']:g} px of the truth, "
+            f"{px(summary['mean_abs_diff_px'])} over all {summary['pairs_compared']} compared "
+            f"({summary['status_changes']} status changes) -> {out / 'quality.csv'}",
             file=sys.stderr,
         )
         return 0

@@ -15,5 +15,5 @@ def test_default_spp_changes_detections_by_less_than_0p2_px(tmp_path):
     summary = run_quality(cfg, tmp_path, reference_spp=256, progress=False,
                           log=lambda *a, **k: None)
     assert summary["pairs"] >= 2
-    assert summary["mean_abs_diff_px"] is not None, "no detector found a line at both qualities"
-    assert summary["mean_abs_diff_px"] < 0.2, summary
+    assert summary["pairs_working"] >= 2, "no detector found the waterline at both qualities"
+    assert summary["mean_abs_diff_px_working"] < 0.2, summary
