@@ -9,9 +9,14 @@ cd "$(dirname "$0")/.."
 PYTHON=${PYTHON:-python3}
 
 have_llvm() {
-  ls /usr/lib/*/libLLVM-1[6-9]*.so* /usr/lib/*/libLLVM-[2-9][0-9]*.so* \
-     /usr/lib/llvm-1[6-9]/lib/libLLVM*.so* /usr/lib/llvm-[2-9][0-9]/lib/libLLVM*.so* \
-     >/dev/null 2>&1
+  for f in /usr/lib/*/libLLVM-*.so* /usr/lib/*/libLLVM.so.* /usr/lib/llvm-*/lib/libLLVM*.so*; do
+    [ -e "$f" ] || continue
+    case "$f" in
+      *LLVM-1[6-9]*|*LLVM-[2-9][0-9]*|*LLVM.so.1[6-9]*|*LLVM.so.[2-9][0-9]*) return 0 ;;
+      */llvm-1[6-9]/*|*/llvm-[2-9][0-9]/*) return 0 ;;
+    esac
+  done
+  return 1
 }
 
 if ! have_llvm; then
