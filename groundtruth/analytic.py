@@ -18,17 +18,40 @@ from scenes.geometry import Scene
 from scenes.spec import CameraSpec
 
 
+def _crosses_water_plane(bounds: np.ndarray, transform: np.ndarray | None = None) -> bool:
+    """Whether a mesh with local (2, 3) ``bounds`` can reach z = 0 once transformed."""
+    corners = np.array(
+        [[x, y, z] for x in bounds[:, 0] for y in bounds[:, 1] for z in bounds[:, 2]]
+    )
+    z = corners[:, 2] if transform is None else corners @ transform[2, :3] + transform[2, 3]
+    return z.min() <= 0.0 <= z.max()
+
+
+def _section(mesh: trimesh.Trimesh) -> np.ndarray | None:
+    lines = trimesh.intersections.mesh_plane(mesh, [0.0, 0.0, 1.0], [0.0, 0.0, 0.0])
+    return np.asarray(lines, dtype=np.float64) if len(lines) else None
+
+
 def water_plane_sections(scene: Scene) -> list[np.ndarray]:
-    """(M, 2, 3) segment arrays of each non-water mesh cut by z = 0."""
-    out = []
-    for mesh in scene.terrain_like():
-        lo, hi = mesh.bounds[:, 2]
-        if lo > 0.0 or hi < 0.0:
-            continue
-        lines = trimesh.intersections.mesh_plane(mesh, [0.0, 0.0, 1.0], [0.0, 0.0, 0.0])
-        if len(lines):
-            out.append(np.asarray(lines, dtype=np.float64))
-    return out
+    """(M, 2, 3) segment arrays of each non-water mesh cut by z = 0.
+
+    Instanced copies are transformed only when their bounds reach the plane
+    (most trees stand on the bank and never do).
+    """
+    candidates = [
+        o.mesh
+        for o in scene.objects
+        if o.semantic != "water" and _crosses_water_plane(o.mesh.bounds)
+    ]
+    for g in scene.groups:
+        for proto in g.prototypes:
+            bounds = proto.mesh.bounds
+            candidates += [
+                proto.mesh.copy().apply_transform(xf)
+                for xf in g.transforms
+                if _crosses_water_plane(bounds, xf)
+            ]
+    return [seg for seg in map(_section, candidates) if seg is not None]
 
 
 def projected_section_rows(camera: CameraSpec, segments: list[np.ndarray]) -> np.ndarray:

@@ -9,7 +9,6 @@ from shape ids after every load).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -182,10 +181,30 @@ def flatten_group_prototype(group: InstanceGroup, proto: SceneObject) -> SceneOb
     )
 
 
+def flat_objects(spec: SceneSpec, scene: Scene) -> list[SceneObject]:
+    """The objects that become plain Mitsuba meshes.
+
+    The scene's own objects, plus one merged mesh per group prototype unless
+    the groups are instanced (see :func:`use_instancing`).
+    """
+    objects = list(scene.objects)
+    if not use_instancing(spec, scene):
+        objects += [flatten_group_prototype(g, p) for g in scene.groups for p in g.prototypes]
+    return objects
+
+
 def scene_dict(
-    spec: SceneSpec, scene: Scene, mi, spp: int | None = None, integrator: dict | None = None
+    spec: SceneSpec,
+    scene: Scene,
+    mi,
+    spp: int | None = None,
+    integrator: dict | None = None,
+    objects: list[SceneObject] | None = None,
 ) -> dict:
-    """The Mitsuba scene dict (shapes already instantiated)."""
+    """The Mitsuba scene dict (shapes already instantiated).
+
+    ``objects`` is :func:`flat_objects` of the scene, if already computed.
+    """
     d: dict[str, Any] = {
         "type": "scene",
         "integrator": integrator
@@ -193,24 +212,20 @@ def scene_dict(
         "sensor": sensor_dict(spec, mi, spp),
         "sky": emitter_dict(spec),
     }
-    for obj in scene.objects:
+    for obj in objects if objects is not None else flat_objects(spec, scene):
         d[obj.name] = mesh_shape(mi, obj, obj.name)
-    for g in scene.groups:
-        if not use_instancing(spec, scene):
+    if use_instancing(spec, scene):
+        for g in scene.groups:
+            group: dict[str, Any] = {"type": "shapegroup"}
             for p in g.prototypes:
-                flat = flatten_group_prototype(g, p)
-                d[flat.name] = mesh_shape(mi, flat, flat.name)
-            continue
-        group: dict[str, Any] = {"type": "shapegroup"}
-        for p in g.prototypes:
-            group[p.name] = mesh_shape(mi, p, f"{g.name}/{p.name}")
-        d[g.name] = group
-        for k, xf in enumerate(g.transforms):
-            d[f"{g.name}#{k}"] = {
-                "type": "instance",
-                "shapegroup": {"type": "ref", "id": g.name},
-                "to_world": mi.ScalarTransform4f(xf.tolist()),
-            }
+                group[p.name] = mesh_shape(mi, p, f"{g.name}/{p.name}")
+            d[g.name] = group
+            for k, xf in enumerate(g.transforms):
+                d[f"{g.name}#{k}"] = {
+                    "type": "instance",
+                    "shapegroup": {"type": "ref", "id": g.name},
+                    "to_world": mi.ScalarTransform4f(xf.tolist()),
+                }
     return d
 
 
@@ -223,15 +238,10 @@ def load_scene(
 ) -> LoadedScene:
     """Load ``scene`` into Mitsuba and index its shapes."""
     mi = mitsuba(variant)
-    mi_scene = mi.load_dict(scene_dict(spec, scene, mi, spp, integrator))
+    objects = flat_objects(spec, scene)
+    mi_scene = mi.load_dict(scene_dict(spec, scene, mi, spp, integrator, objects))
     loaded = LoadedScene(mi_scene, mi.variant(), spec, scene)
-    semantic = {o.name: o.semantic for o in scene.objects}
-    instance_of_obj: dict[str, Any] = {o.name: o.face_instance_ids for o in scene.objects}
-    if not use_instancing(spec, scene):
-        for g in scene.groups:
-            for p in g.prototypes:
-                semantic[f"{g.name}/{p.name}"] = p.semantic
-                instance_of_obj[f"{g.name}/{p.name}"] = np.repeat(g.instance_ids, len(p.mesh.faces))
+    by_name = {o.name: o for o in objects}
     groups = {g.name: g for g in scene.groups}
     for shape in mi_scene.shapes():
         sid = shape.id()
@@ -242,12 +252,8 @@ def load_scene(
             loaded.shape_semantics.append(g.prototypes[0].semantic)
             loaded.shape_instance_ids.append(int(g.instance_ids[int(k)]))
         else:
+            obj = by_name.get(sid)
             loaded.shape_names.append(sid)
-            loaded.shape_semantics.append(semantic.get(sid, "unknown"))
-            loaded.shape_instance_ids.append(instance_of_obj.get(sid))
+            loaded.shape_semantics.append(obj.semantic if obj else "unknown")
+            loaded.shape_instance_ids.append(obj.face_instance_ids if obj else None)
     return loaded
-
-
-def sun_half_angle_cos(spec: SceneSpec) -> float:
-    """cos of the sun disk's angular radius, as used by the emitter."""
-    return math.cos(math.radians(spec.sun.angular_diameter_deg / 2.0))

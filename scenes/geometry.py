@@ -127,14 +127,6 @@ class InstanceGroup:
         if len(self.instance_ids) != len(self.transforms):
             raise ValueError(f"{self.name}: one instance id per transform is required")
 
-    def world_meshes(self) -> list[tuple[SceneObject, trimesh.Trimesh, int]]:
-        """Every (prototype, transformed mesh, instance id); for analysis, not rendering."""
-        out = []
-        for xf, iid in zip(self.transforms, self.instance_ids):
-            for proto in self.prototypes:
-                out.append((proto, proto.mesh.copy().apply_transform(xf), int(iid)))
-        return out
-
 
 @dataclass
 class Scene:
@@ -161,13 +153,6 @@ class Scene:
             for p in g.prototypes:
                 out[f"{g.name}/{p.name}"] = p.semantic
         return out
-
-    def terrain_like(self) -> list[trimesh.Trimesh]:
-        """World meshes of everything but water (for sections and bounds)."""
-        meshes = [o.mesh for o in self.objects if o.semantic != "water"]
-        for g in self.groups:
-            meshes += [m for _, m, _ in g.world_meshes()]
-        return meshes
 
 
 def merge_objects(

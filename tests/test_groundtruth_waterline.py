@@ -168,9 +168,7 @@ def test_labels_agree_with_mitsuba_shape_index_aov(variant):
     d = scene_dict(spec, scene, mi, integrator={"type": "aov", "aovs": "si:shape_index,dd:depth"})
     d["sensor"]["sampler"] = {"type": "stratified", "sample_count": 1, "jitter": False}
     aov_scene = mi.load_dict(d)
-    semantic = {o.name: o.semantic for o in scene.objects} | {
-        f"{g.name}/{p.name}": p.semantic for g in scene.groups for p in g.prototypes
-    }
+    semantic = scene.semantic_of()
     img = np.array(mi.render(aov_scene, seed=0))
     ids = aov_shape_ids(mi, aov_scene.shapes())
     value, depth = img[..., 0].astype(int), img[..., 1]
