@@ -13,6 +13,8 @@ from typing import Any, NoReturn
 from scenes.presets import get_preset, preset_names
 from scenes.spec import SceneSpec
 from scenes.validation import SpecError
+from sweeps import cli_errors
+from sweeps.cli_errors import OneLineParser
 from sweeps.dataset import DatasetBusyError, DatasetWriter, sample_id
 from sweeps.grid import GridError, grid_specs, parse_range
 
@@ -32,19 +34,13 @@ A rerun with the same arguments resumes: completed samples are skipped.
 """
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        fail(message)
-
-
 def fail(message: str) -> NoReturn:
     """One-line error and exit code 2."""
-    print(f"{PROG}: error: {message}", file=sys.stderr)
-    sys.exit(2)
+    cli_errors.fail(message, PROG)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(
+    p = OneLineParser(
         prog=PROG,
         description="Render procedural shorelines lit by sun and sky through "
         "the USV camera (VS250DH) into a dataset folder: one folder per sample "

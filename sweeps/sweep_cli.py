@@ -9,6 +9,8 @@ from pathlib import Path
 from typing import NoReturn
 
 from scenes.validation import SpecError
+from sweeps import cli_errors
+from sweeps.cli_errors import OneLineParser
 from sweeps.config import WATER_STATES, SweepConfig, config_from_mapping, load_toml
 from sweeps.dataset import DatasetBusyError
 from sweeps.grid import GridError
@@ -34,17 +36,11 @@ A rerun of the same command resumes: rendered samples and finished detections ar
 
 
 def fail(message: str, prog: str = PROG) -> NoReturn:
-    print(f"{prog}: error: {message}", file=sys.stderr)
-    sys.exit(2)
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        fail(message, self.prog)
+    cli_errors.fail(message, prog)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(
+    p = OneLineParser(
         prog=PROG,
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -170,6 +166,7 @@ def run(args: argparse.Namespace) -> int:
         from sweeps.quality import run_quality
 
         summary = run_quality(cfg, out, args.reference_spp or 256, **kwargs)
+
         def px(v):
             return "n/a" if v is None else f"{v:.3f} px"
 
@@ -220,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def report_main(argv: list[str] | None = None) -> int:
     """``waterline-report RESULTS_DIR``: rebuild report.html from a sweep folder."""
-    p = _Parser(prog="waterline-report", description="Rebuild report.html of a sweep folder.")
+    p = OneLineParser(prog="waterline-report", description="Rebuild report.html of a sweep folder.")
     p.add_argument("sweep_dir", help="folder written by waterline-sweep")
     args = p.parse_args(argv)
     folder = Path(args.sweep_dir)
