@@ -213,12 +213,23 @@ def register(
 
 
 def get_detector(name: str) -> MethodSpec:
-    """Return the registered detector ``name``; ``ValueError`` listing the known names."""
+    """Return the registered detector ``name``; ``ValueError`` listing the known names.
+
+    An unknown name is looked up once in the ``shoreline.detectors`` entry points
+    (:mod:`detector.plugins`) before giving up.
+    """
+    if isinstance(name, str) and name not in _REGISTRY:
+        from .plugins import load_entry_points
+
+        load_entry_points(_REGISTRY, name)
     if not isinstance(name, str) or name not in _REGISTRY:
         raise ValueError(f"unknown method {name!r}; available: {', '.join(available_methods())}")
     return _REGISTRY[name]
 
 
 def available_methods() -> list[str]:
-    """Names of all registered detectors, in registration order."""
+    """Names of all registered detectors (entry points included), in registration order."""
+    from .plugins import load_entry_points
+
+    load_entry_points(_REGISTRY)
     return list(_REGISTRY)
