@@ -15,7 +15,7 @@ EXAMPLES = """\
 examples:
   waterline-eval data/MaSTr1325 --out out/mastr            # NNNN.jpg + NNNNm.png
   waterline-eval data/LaRS/val --detectors line-robust,curve-robust
-  waterline-eval photos/ --water-colour 100,100,255 --mask-suffix -annotation --colour-tolerance 60
+  waterline-eval photos/ --water-colour 100,100,255 --mask-suffix=-annotation --colour-tolerance 60
   waterline-eval photos/ --layout generic --water-value 1     # images/ + masks/
   waterline-eval data/garda --detector-cmd mynet='python mynet.py {image} {out}.png'
   waterline-eval data/garda --workers 2 --speck-px 50

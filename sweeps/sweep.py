@@ -78,14 +78,17 @@ def sample_params(spec: SceneSpec, config: SweepConfig, entry: dict[str, Any]) -
     }
 
 
-def detector_fingerprint() -> str:
-    """Hash of the detector package's source: results of other code are not reused."""
+def detector_fingerprint(commands: tuple = ()) -> str:
+    """Hash of the detector package's source (and of any external command detectors'
+    templates and scripts): results of other code are not reused."""
     import detector
 
     digest = hashlib.sha256()
     for path in sorted(Path(detector.__file__).parent.glob("*.py")):
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
+    for cmd in commands:
+        digest.update(f"{cmd.name}={cmd.fingerprint()}".encode())
     return digest.hexdigest()[:16]
 
 
@@ -110,6 +113,7 @@ def run_sweep(
     sun_samples: int = 64,
     progress: bool = True,
     available: list[str] | None = None,
+    commands: tuple = (),
     log=print,
 ) -> SweepOutcome:
     """Run ``config`` into ``out_dir`` (see the module docstring)."""
@@ -121,9 +125,11 @@ def run_sweep(
     if samples_dir.resolve() == out_dir.resolve():
         raise ValueError("--samples must not be the sweep folder itself (use a sub-folder)")
     specs = config.specs()
-    detectors = config.detector_names(available or available_methods())
+    names = [c.name for c in commands]
+    detectors = config.detector_names((available or available_methods()) + names)
+    detectors += [n for n in names if n not in detectors]
     by_id = {sample_id(s): s for s in specs}
-    fingerprint = detector_fingerprint()
+    fingerprint = detector_fingerprint(tuple(commands))
     t_start = time.perf_counter()
     with DatasetLock(out_dir), DatasetWriter(samples_dir) as writer:
         tasks, skipped = [], 0
@@ -142,6 +148,7 @@ def run_sweep(
                     variant,
                     sun_samples,
                     worker_threads(executor.dask_local or executor.workers),
+                    tuple(commands),
                 )
             )
         n_render = sum(t.need_render for t in tasks)

@@ -29,6 +29,7 @@ examples:
   waterline-sweep --config grid.toml --scheduler tcp://10.0.0.5:8786
   waterline-sweep --scene lake,park --seed 0..2 --sun-elev 10,30 --sun-azim 0..180:90 \\
                   --water calm,wavy --detectors wei2018,line-global
+  waterline-sweep --detector-cmd mynet='python mynet.py {image} {out}.png' --detectors wei2018
   waterline-report out/demo                         # rebuild the report of a sweep folder
 
 A rerun of the same command resumes: rendered samples and finished detections are reused.
@@ -60,6 +61,21 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--turbidity", help="turbidity range, 1..10")
     g.add_argument("--water", help=f"water state(s): {', '.join(WATER_STATES)}")
     g.add_argument("--detectors", help="detector names, comma-separated, or 'all'")
+    g.add_argument(
+        "--detector-cmd",
+        action="append",
+        default=[],
+        metavar="NAME='CMD {image} {out}'",
+        help="an external detector command; writes detect-waterline JSON or a water-mask PNG "
+        "to {out} (repeatable)",
+    )
+    g.add_argument(
+        "--detector-timeout",
+        type=float,
+        default=60.0,
+        metavar="S",
+        help="seconds per image for an external command (default 60)",
+    )
     g.add_argument(
         "--set",
         action="append",
@@ -140,8 +156,15 @@ def run(args: argparse.Namespace) -> int:
     cfg = make_config(args)
     specs = cfg.specs()
     from detector import available_methods
+    from realdata.external import parse_detector_cmds
 
-    detectors = cfg.detector_names(available_methods())
+    available = available_methods()
+    commands = tuple(parse_detector_cmds(args.detector_cmd, args.detector_timeout, available))
+    if commands and args.suite == "quality":
+        fail("--detector-cmd does not go with --suite quality")
+    names = [c.name for c in commands]
+    detectors = cfg.detector_names(available + names)
+    detectors += [n for n in names if n not in detectors]
     if args.dry_run:
         from sweeps.dataset import sample_id
 
@@ -180,7 +203,11 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     outcome = run_sweep(
-        cfg, out, samples_dir=Path(args.samples) if args.samples else None, **kwargs
+        cfg,
+        out,
+        samples_dir=Path(args.samples) if args.samples else None,
+        commands=commands,
+        **kwargs,
     )
     split = ", ".join(f"{k} {v:.1f} s" for k, v in sorted(outcome.stage_s.items()))
     print(

@@ -37,6 +37,8 @@ class SampleTask:
     variant: str | None = None
     sun_samples: int = 64
     threads: int = 0
+    #: external command detectors (realdata.external.CommandDetector), by value
+    commands: tuple = ()
 
 
 @dataclass
@@ -79,15 +81,22 @@ def _clean(value: Any) -> Any:
     return value
 
 
-def detect_and_score(image: np.ndarray, y_truth: np.ndarray, method: str) -> dict[str, Any]:
-    """Run one detector and score it; never raises (errors become a status)."""
+def detect_and_score(
+    image: np.ndarray,
+    y_truth: np.ndarray,
+    method: str,
+    commands: tuple = (),
+    image_path: str | None = None,
+) -> dict[str, Any]:
+    """Run one detector (registered, or an external command) and score it; never raises."""
     from detector import detect
     from groundtruth.metrics import score_waterline
 
     t0 = time.perf_counter()
+    command = next((c for c in commands if c.name == method), None)
     try:
-        wl = detect(image, method=method)
-    except Exception as err:  # a detector bug must not kill the sweep
+        wl = detect(image, method=method) if command is None else command(image, image_path)
+    except Exception as err:  # a detector bug or a failing command must not kill the sweep
         return {
             "status": "error",
             "reason": f"{type(err).__name__}: {err}",
@@ -125,7 +134,10 @@ def run_sample_task(task: SampleTask) -> SampleResult:
         folder = Path(task.samples_dir) / sid
         image = read_png(folder / "image.png")
         y_truth = truth_rows(folder)
-        detections = {m: detect_and_score(image, y_truth, m) for m in task.detectors}
+        detections = {
+            m: detect_and_score(image, y_truth, m, task.commands, str(folder / "image.png"))
+            for m in task.detectors
+        }
         return SampleResult(sid, entry, detections)
     except Exception:
         return SampleResult(sid, None, error=traceback.format_exc(limit=6))
