@@ -76,15 +76,15 @@ def fingerprint(name: str, commands: tuple[CommandDetector, ...] = ()) -> str:
 
 
 def _resolve(name: str, commands: tuple[CommandDetector, ...]):
+    """``detect(image, path) -> Waterline`` for ``name``; registered ones looked up once."""
+    cmd = next((c for c in commands if c.name == name), None)
+    if cmd is not None:  # plain data: the job's own template, never a cached one
+        return cmd
     if name not in _PROCESS_DETECTORS:
-        cmd = next((c for c in commands if c.name == name), None)
-        if cmd is None:
-            from detector import get_detector
+        from detector import get_detector
 
-            spec = get_detector(name)
-            _PROCESS_DETECTORS[name] = lambda image, path: spec(image)
-        else:
-            _PROCESS_DETECTORS[name] = cmd
+        spec = get_detector(name)
+        _PROCESS_DETECTORS[name] = lambda image, path: spec(image)
     return _PROCESS_DETECTORS[name]
 
 

@@ -113,7 +113,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(
         f"{stats['frames']} frames -> {args.out}; {len(stats['skipped'])} skipped; "
-        f"{stats['blended_px']} anti-aliased pixels, {stats['off_line_px']} off the black-water line"
+        f"{stats['blended_px']} anti-aliased pixels, "
+        f"{stats['off_line_px']} off the black-water line"
     )
     return 0
 
