@@ -8,6 +8,9 @@ registered by name::
     wl.y        # (W,) rows at x = j + 0.5, NaN where none
     wl.status   # "ok" or "no_waterline"
 
+Other distributions add detectors through the ``shoreline.detectors`` entry-point
+group, loaded lazily on lookup (:mod:`detector.plugins` has the contract).
+
 This package imports nothing from the rest of the project (numpy, scipy, OpenCV only).
 """
 
