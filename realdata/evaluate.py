@@ -183,14 +183,17 @@ def evaluate_image(job: ImageJob) -> dict[str, Any]:
     base = {"key": job.pair.key, "image": job.pair.image, "mask": job.pair.mask}
     try:
         image, y_truth = load_pair(job)
+        stamp = input_stamp(job.pair)
     except BadInput as err:
         return {**base, "bad": err.kind, "message": str(err)}
+    except OSError as err:  # permissions, a broken link, a file removed meanwhile
+        return {**base, "bad": "unreadable", "message": f"{err.filename}: {err.strerror or err}"}
     h, w = image.shape[:2]
     record = {
         **base,
         "width": w,
         "height": h,
-        "stamp": input_stamp(job.pair),
+        "stamp": stamp,
         "truth": truth_settings(job, h, w),
         "n_truth_cols": int(np.isfinite(y_truth).sum()),
         "detections": {},
