@@ -57,9 +57,18 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="D",
         help="with --water-colour: RGB distance still counted as water (default 0)",
     )
-    g.add_argument("--mask-suffix", default="_mask", help="generic flat: NAME<suffix>.png masks")
     g.add_argument(
-        "--speck-px", type=int, help="ignore mask regions below N px (default: 0.0025%% of area)"
+        "--mask-suffix",
+        default="_mask",
+        metavar="SUFFIX",
+        help="generic flat layout: NAME<SUFFIX>.png masks (default _mask; "
+        "a suffix with a leading dash needs --mask-suffix=-annotation)",
+    )
+    g.add_argument(
+        "--speck-px",
+        type=int,
+        metavar="N",
+        help="ignore mask regions below N px (default: 0.0025%% of area)",
     )
     d = p.add_argument_group("detectors")
     d.add_argument("--detectors", default="all", help="names, comma-separated, or 'all'")
