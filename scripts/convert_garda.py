@@ -12,9 +12,14 @@ Output, in the MaSTr1325 layout (images kept as PNG, no re-encoding)::
     OUT/<n>m.png    uint8 ids: 1 water, 0 everything else (Garda has no sky or ignore class)
     OUT/conversion.json   source, counts, the blend rule and its pixel counts
 
-A pixel is water when its projection on the water colour is at least half of it
-(``p . c / |c|^2 >= 0.5``): anti-aliased edge pixels go to the nearer class. Pixels
-far from the black-to-water line are counted (``off_line_px``) so a bad annotation shows.
+A pixel is water when its blend factor, its projection on the water colour
+``a = p . c / |c|^2``, is at least ``BLEND_MIN`` = 0.4. Besides 1-px anti-aliasing the
+annotations hold strips painted at half opacity, RGB (50, 50, 128), ``a`` = 0.5015, a few
+pixels wide along hull edges and along seams between water polygons (about 20,000 px in
+80 of the 87 frames); a threshold at exactly 0.5 would decide them by rounding, and
+taking them as land would cut the water at seams and move the truth by up to 99 px.
+Pixels far from the black-to-water line are counted (``off_line_px``) so a bad
+annotation shows.
 
 Usage::
 
@@ -38,6 +43,7 @@ import cv2
 import numpy as np
 
 WATER_RGB = np.array([100.0, 100.0, 255.0])
+BLEND_MIN = 0.4  # half-opacity strips (a = 0.5015) are water; see the module doc
 OFF_LINE_RGB = 30.0  # RGB distance from the black-to-water segment counted as "off line"
 FRAME = re.compile(r"^(?P<n>\d+(?:\.\d+)?)\.png$")
 
@@ -59,7 +65,7 @@ def water_from_annotation(rgb: np.ndarray) -> tuple[np.ndarray, int, int]:
     a = p @ WATER_RGB / (WATER_RGB @ WATER_RGB)  # blend factor of each pixel
     residual = np.linalg.norm(p - np.clip(a, 0, 1)[..., None] * WATER_RGB, axis=2)
     pure = np.all(rgb == 0, axis=2) | np.all(rgb == WATER_RGB.astype(np.uint8), axis=2)
-    return a >= 0.5, int((~pure).sum()), int((residual > OFF_LINE_RGB).sum())
+    return a >= BLEND_MIN, int((~pure).sum()), int((residual > OFF_LINE_RGB).sum())
 
 
 def _write_png(path: Path, image: np.ndarray) -> None:
@@ -93,7 +99,9 @@ def convert(src: Path, out: Path) -> dict:
         stats["frames"] += 1
         stats["blended_px"] += blended
         stats["off_line_px"] += off
-    stats["rule"] = "water where p.c/|c|^2 >= 0.5, c = RGB (100, 100, 255); ids 1 water, 0 other"
+    stats["rule"] = (
+        f"water where p.c/|c|^2 >= {BLEND_MIN}, c = RGB (100, 100, 255); ids 1 water, 0 other"
+    )
     (out / "conversion.json").write_text(json.dumps(stats, indent=2) + "\n", encoding="utf-8")
     return stats
 
