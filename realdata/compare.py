@@ -165,6 +165,8 @@ def read_errors(path: str | Path) -> dict[str, dict[str, Any]]:
             rows = list(csv.DictReader(fh))
     except OSError as err:
         raise SetError(f"cannot read {path}: {err.strerror or err}") from None
+    except (UnicodeDecodeError, csv.Error):
+        raise SetError(f"{path} is not a results.csv (not CSV text)") from None
     if not rows or not {"detector", "mae_px"} <= set(rows[0]):
         raise SetError(f"{path} is not a results.csv (needs columns detector and mae_px)")
     out: dict[str, dict[str, Any]] = {}
