@@ -201,6 +201,14 @@ def compare_sets(real: dict[str, Any], synth: dict[str, Any]) -> dict[str, Any]:
     return flags
 
 
+def error_flags(errors: dict[str, dict]) -> dict[str, bool | None]:
+    """Per detector in both result sets: synthetic median error outside the real IQR."""
+    real, synth = errors.get("real", {}), errors.get("synth", {})
+    return {
+        d: outside(real[d]["summary"], synth[d]["summary"]) for d in sorted(set(real) & set(synth))
+    }
+
+
 def fail(message: str) -> NoReturn:
     print(f"{PROG}: error: {message}", file=sys.stderr)
     sys.exit(2)
@@ -296,6 +304,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "synth": summaries["synth"],
         "flags": compare_sets(summaries["real"], summaries["synth"]),
         "errors": errors,
+        "error_flags": error_flags(errors),
         "per_image": {
             role: [
                 {k: v for k, v in f.items() if k not in ("histograms", "thumbnail")}

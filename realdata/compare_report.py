@@ -82,6 +82,7 @@ def distribution_figure(keys: list[str], per_image: dict[str, list], result: dic
             color="#b00" if flagged else "k",
         )
         ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
     return _png(fig)
 
 
@@ -105,6 +106,7 @@ def histogram_figure(result: dict, channels: list[str], xlabel: str, log: bool) 
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=6, ncol=2)
     axes[0][0].set_ylabel("share of the region's pixels")
+    fig.tight_layout()
     return _png(fig)
 
 
@@ -184,19 +186,21 @@ def _stat_table(result: dict) -> str:
     return f"<table>{head}{''.join(body)}</table>"
 
 
-def _error_table(errors: dict[str, dict]) -> str:
+def _error_table(errors: dict[str, dict], flags: dict[str, bool | None]) -> str:
     rows = []
     for role in ("real", "synth"):
         for det, e in sorted(errors.get(role, {}).items()):
             s = e["summary"]
+            flag = flags.get(det) if role == "synth" else None
+            mark = {True: "yes", False: "no", None: ""}[flag]
             rows.append(
-                f"<tr><td>{html.escape(det)}</td><td>{role}</td><td>{e['n']}</td>"
-                f"<td>{_fmt(e['failure_rate'])}</td><td>{_fmt(s['median'])}</td>"
-                f"<td>{_fmt(s['q1'])} – {_fmt(s['q3'])}</td></tr>"
+                f"<tr{' class=bad' if flag else ''}><td>{html.escape(det)}</td><td>{role}</td>"
+                f"<td>{e['n']}</td><td>{_fmt(e['failure_rate'])}</td><td>{_fmt(s['median'])}</td>"
+                f"<td>{_fmt(s['q1'])} – {_fmt(s['q3'])}</td><td>{mark}</td></tr>"
             )
     head = (
         "<tr><th>detector</th><th>set</th><th>images</th><th>failure rate</th>"
-        "<th>median error (px)</th><th>IQR (px)</th></tr>"
+        "<th>median error (px)</th><th>IQR (px)</th><th>synthetic outside real IQR</th></tr>"
     )
     return f"<table>{head}{''.join(rows)}</table>"
 
@@ -248,8 +252,18 @@ def write_report(path: Path, result: dict, measured: dict[str, dict]) -> Path:
     errors = result.get("errors") or {}
     png = error_figure(errors)
     if png:
+        flags = result.get("error_flags") or {}
+        flagged = [d for d, f in flags.items() if f]
+        note = (
+            f"<p class=bad>Synthetic median error outside the real IQR: {', '.join(flagged)}</p>"
+            if flagged
+            else ""
+        )
         parts.append(
-            "<h2>Detector errors</h2>" + _error_table(errors) + _img(png, "error distributions")
+            "<h2>Detector errors</h2>"
+            + note
+            + _error_table(errors, flags)
+            + _img(png, "error distributions")
         )
     sheet = band_examples(measured)
     if sheet:

@@ -122,16 +122,20 @@ def test_read_errors_takes_eq16_errors_and_failures_from_results_csv(tmp_path):
 def test_a_set_compared_with_itself_flags_nothing(tmp_path, capsys):
     real = make_mastr(tmp_path / "real", (60, 50, 40))
     csv_path = results_csv(tmp_path)
-    code, err = run(
-        capsys, real, real, "--out", tmp_path / "out", "--results-real", csv_path, "--quiet"
-    )
+    out = tmp_path / "out"
+    synth_csv = tmp_path / "synth.csv"
+    synth_csv.write_text(csv_path.read_text().replace(",3.0", ",30.0"))  # curve: 1 and 30 px
+    code, err = run(capsys, real, real, "--out", out, "--quiet", "--results-real", csv_path,
+                    "--results-synth", synth_csv)  # fmt: skip
     assert code == 0, err
-    result = json.loads((tmp_path / "out" / "compare.json").read_text())
+    result = json.loads((out / "compare.json").read_text())
     assert not any(result["flags"].values())
+    assert result["error_flags"] == {"curve": True, "otsu": False}  # 15.5 px outside 1.5-2.5
     assert result["errors"]["real"]["curve"]["summary"]["median"] == 2.0
     html = (tmp_path / "out" / "report.html").read_text()
     assert html.count("<img") >= 9 and "Detector errors" in html
-    assert "http" not in html.split("<body>")[1] and "class=bad" not in html
+    assert "http" not in html.split("<body>")[1]
+    assert html.count("class=bad") == 2  # the note above the error table and curve's row
 
 
 def test_bad_images_are_skipped_with_their_reason(tmp_path):
