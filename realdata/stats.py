@@ -8,8 +8,9 @@ Conventions
 -----------
 - Images are (H, W, 3) uint8 sRGB-coded RGB, measured as stored: no
   linearisation. Luma is Y' = 0.299 R' + 0.587 G' + 0.114 B' (ITU-R BT.601 on
-  the 8-bit gamma-coded values; :data:`detector.intrinsic.LUMA_WEIGHTS`, the
-  "traditional gray image" the detectors use). Units are DN (0..255).
+  the 8-bit gamma-coded values, with the weights as MATLAB's ``rgb2gray`` rounds
+  them, :data:`detector.intrinsic.LUMA_WEIGHTS`: the "traditional gray image"
+  the detectors use). Units are DN (0..255).
 - Truth rows follow DESIGN.md: ``y[j]`` is the continuous row of the waterline
   at x = j + 0.5, origin at the top-left corner, NaN where the column has none.
 - The bands: pixel (i, j) has its centre at row ``i + 0.5``; its signed
