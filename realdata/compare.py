@@ -27,6 +27,7 @@ from realdata import stats
 from realdata.frames import Frame, SetError, Skipped, open_set, rescale_frame
 
 PROG = "waterline-compare"
+MAX_SKIP_LINES = 10
 
 #: Per-image statistics of the side-by-side table: key, label, unit.
 STATISTICS = [
@@ -139,6 +140,7 @@ def summarize_set(measured: dict[str, Any]) -> dict[str, Any]:
     return {
         "n_images": len(frames),
         "n_skipped": len(measured["skipped"]),
+        "skipped": list(measured["skipped"]),
         "n_with_sky_class": int(sum(f["has_sky_class"] for f in frames)),
         "statistics": summary,
         "shares": shares,
@@ -290,8 +292,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         measured[role] = measure_set(
             loaders, len(loaders), role, not args.quiet, args.height, near, far
         )
-        for s in measured[role]["skipped"]:
+        skipped = measured[role]["skipped"]
+        for s in skipped[:MAX_SKIP_LINES]:
             print(f"{PROG}: skipped {role} {s['name']}: {s['reason']}", file=sys.stderr)
+        if len(skipped) > MAX_SKIP_LINES:
+            more = len(skipped) - MAX_SKIP_LINES
+            print(f"{PROG}: ... and {more} more skipped (see compare.json)", file=sys.stderr)
         if not measured[role]["frames"]:
             fail(f"{role} set {getattr(args, role)}: no usable image ({kind} layout)")
         summaries[role] = summarize_set(measured[role]) | {
