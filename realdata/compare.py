@@ -18,7 +18,7 @@ import math
 import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NamedTuple, NoReturn
 
 import cv2
 import numpy as np
@@ -265,32 +265,42 @@ def _band(text: str) -> tuple[float, float]:
     return near, far
 
 
-def run(args: argparse.Namespace) -> dict[str, Any]:
-    """Measure both sets, compare them, write compare.json and report.html."""
+class SourceSet(NamedTuple):
+    """One side of a comparison: where it came from, its layout, its records."""
+
+    source: str
+    layout: str
+    records: list  # Frame | Skipped | zero-argument loaders returning one
+
+
+def compare(
+    real: SourceSet,
+    synth: SourceSet,
+    out: str | Path,
+    errors: dict[str, dict] | None = None,
+    height_px: int | None = None,
+    near_frac: float = stats.BAND_NEAR_FRAC,
+    far_frac: float = stats.BAND_FAR_FRAC,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Measure both sets, compare them, write ``out/compare.json`` and ``out/report.html``.
+
+    Any reader can feed it (``waterline-eval``'s layouts included): a
+    :class:`SourceSet` only needs records that are, or load into,
+    :class:`realdata.frames.Frame` / :class:`realdata.frames.Skipped`.
+
+    Raises
+    ------
+    SetError
+        A set without a single usable image.
+    """
     from realdata.compare_report import write_report
     from sweeps.io import atomic_write_json
 
-    near, far = _band(args.band)
-    if args.height is not None and args.height < 16:
-        fail(f"--height must be >= 16 px, got {args.height}")
-    opened = {}
-    for role in ("real", "synth"):
-        try:
-            opened[role] = open_set(getattr(args, role))
-        except (SetError, OSError, json.JSONDecodeError, KeyError) as err:
-            fail(f"{role} set: {err}")
-    errors = {}
-    for role in ("real", "synth"):
-        csv_path = getattr(args, f"results_{role}")
-        if csv_path:
-            try:
-                errors[role] = read_errors(csv_path)
-            except SetError as err:
-                fail(str(err))
     measured, summaries = {}, {}
-    for role, (kind, loaders) in opened.items():
+    for role, side in (("real", real), ("synth", synth)):
         measured[role] = measure_set(
-            loaders, len(loaders), role, not args.quiet, args.height, near, far
+            side.records, len(side.records), role, progress, height_px, near_frac, far_frac
         )
         skipped = measured[role]["skipped"]
         for s in skipped[:MAX_SKIP_LINES]:
@@ -299,13 +309,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             more = len(skipped) - MAX_SKIP_LINES
             print(f"{PROG}: ... and {more} more skipped (see compare.json)", file=sys.stderr)
         if not measured[role]["frames"]:
-            fail(f"{role} set {getattr(args, role)}: no usable image ({kind} layout)")
+            raise SetError(f"{role} set {side.source}: no usable image ({side.layout} layout)")
         summaries[role] = summarize_set(measured[role]) | {
-            "source": str(getattr(args, role)),
-            "layout": kind,
+            "source": side.source,
+            "layout": side.layout,
         }
+    errors = errors or {}
     result = {
-        "definitions": definitions(near, far, args.height),
+        "definitions": definitions(near_frac, far_frac, height_px),
         "real": summaries["real"],
         "synth": summaries["synth"],
         "flags": compare_sets(summaries["real"], summaries["synth"]),
@@ -319,11 +330,39 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             for role, m in measured.items()
         },
     }
-    out = Path(args.out)
     clean = _json_safe(result)
-    atomic_write_json(out / "compare.json", clean)
-    write_report(out / "report.html", clean, measured)
+    atomic_write_json(Path(out) / "compare.json", clean)
+    write_report(Path(out) / "report.html", clean, measured)
     return clean
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """The CLI: check the arguments, open both folders, :func:`compare` them."""
+    near, far = _band(args.band)
+    if args.height is not None and args.height < 16:
+        fail(f"--height must be >= 16 px, got {args.height}")
+    sides = {}
+    for role in ("real", "synth"):
+        try:
+            kind, loaders = open_set(getattr(args, role))
+        except (SetError, OSError, json.JSONDecodeError, KeyError) as err:
+            fail(f"{role} set: {err}")
+        sides[role] = SourceSet(str(getattr(args, role)), kind, loaders)
+    errors = {}
+    for role in ("real", "synth"):
+        csv_path = getattr(args, f"results_{role}")
+        if csv_path:
+            try:
+                errors[role] = read_errors(csv_path)
+            except SetError as err:
+                fail(str(err))
+    try:
+        return compare(
+            sides["real"], sides["synth"], args.out, errors, args.height, near, far,
+            not args.quiet,
+        )  # fmt: skip
+    except SetError as err:
+        fail(str(err))
 
 
 def definitions(near: float, far: float, height_px: int | None) -> dict[str, str]:

@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from realdata.compare import main, measure_set, read_errors
+from realdata.compare import SourceSet, compare, main, measure_set, read_errors
 from realdata.frames import Frame, open_set, read_mastr_frame, rescale_frame
 
 H, W = 60, 40
@@ -80,13 +80,17 @@ def test_rescale_scales_rows_and_masks():
     np.testing.assert_allclose(half.truth, 16.0)
 
 
-def test_darker_real_water_vs_brighter_synthetic_water_is_flagged(tmp_path, capsys):
-    real = make_mastr(tmp_path / "real", (60, 50, 40))  # half the bank: ratio 0.5
-    synth = make_synth(tmp_path / "synth", (180, 150, 120))  # 1.5 times the bank
-    code, err = run(capsys, real, synth, "--out", tmp_path / "out", "--quiet")
-    assert code == 0, err
-    assert "5 real vs 5 synthetic" in err
+def test_darker_real_water_vs_brighter_synthetic_water_is_flagged(tmp_path):
+    # Any reader can feed compare(): here the real side is in-memory Frame records.
+    real_frames = []
+    for k in range(5):
+        img, labels = picture((60, 50, 40), 32 + k, k)  # water half the bank: ratio 0.5
+        real_frames.append(Frame(f"r{k}", img, labels == 1, labels == 2, np.full(W, 32.0 + k)))
+    real = SourceSet("memory", "frames", real_frames)
+    synth = SourceSet("synth", *open_set(make_synth(tmp_path / "synth", (180, 150, 120))))
+    compare(real, synth, tmp_path / "out", progress=False)  # synthetic water 1.5x the bank
     result = json.loads((tmp_path / "out" / "compare.json").read_text())
+    assert result["real"]["n_images"] == result["synth"]["n_images"] == 5
     real_s, synth_s = result["real"]["statistics"], result["synth"]["statistics"]
     assert real_s["ratio"]["median"] == pytest.approx(0.5, abs=0.01)  # noise has zero mean
     assert synth_s["ratio"]["median"] == pytest.approx(1.5, abs=0.02)
@@ -128,6 +132,7 @@ def test_a_set_compared_with_itself_flags_nothing(tmp_path, capsys):
     code, err = run(capsys, real, real, "--out", out, "--quiet", "--results-real", csv_path,
                     "--results-synth", synth_csv)  # fmt: skip
     assert code == 0, err
+    assert "5 real vs 5 synthetic images; luma ratio median 0.50 vs 0.50" in err
     result = json.loads((out / "compare.json").read_text())
     assert not any(result["flags"].values())
     assert result["error_flags"] == {"curve": True, "otsu": False}  # 15.5 px outside 1.5-2.5
