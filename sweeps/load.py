@@ -38,7 +38,7 @@ class Sample:
         for a sample rendered without ground truth.
     kind : tuple of W str, or None
         What stands above the water in each column (``terrain``, ``boat``, ...,
-        ``horizon``; empty string where the column has no waterline).
+        ``horizon``; ``none`` where the column has no waterline).
     labels : (H, W) uint8 ndarray or None
         Semantic class per pixel; ids in ``legend["labels.png"]``.
     labels_mastr : (H, W) uint8 ndarray or None
@@ -160,7 +160,7 @@ def load_sample(path: str | Path) -> Sample:
         wl = _json(folder / "waterline.json")
         try:
             truth = np.array([np.nan if v is None else float(v) for v in wl["y"]], np.float64)
-            kind = tuple("" if k is None else str(k) for k in wl["kind"])
+            kind = tuple("none" if k is None else str(k) for k in wl["kind"])
         except (KeyError, TypeError, ValueError) as err:
             raise SampleError(f"sample {folder}: waterline.json is damaged ({err})") from None
         if truth.shape != (w,) or len(kind) != w:
