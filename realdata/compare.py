@@ -223,8 +223,9 @@ examples:
   waterline-compare REAL SYNTH --out out/cmp --results-real out/eval/results.csv \\
                     --results-synth out/demo/results.csv
 
-REAL and SYNTH are each a MaSTr1325-layout folder (NNNN.jpg|png + NNNNm.png: 0 land,
-1 water, 2 sky, 4 ignore) or a render-scenes / waterline-sweep folder.
+REAL is a folder of annotated photographs in any layout waterline-eval reads
+(MaSTr1325, LaRS, or generic with --water-value / --water-colour); SYNTH is a
+render-scenes or waterline-sweep folder (either may be of either kind).
 """
 
 
@@ -239,7 +240,9 @@ def build_parser() -> argparse.ArgumentParser:
         "across the waterline, noise, colour and gradient histograms, detector errors) on "
         "a real and a synthetic set; write report.html and compare.json.",
     )
-    p.add_argument("real", help="folder of real images with water masks")
+    p.add_argument(
+        "real", help="folder of real images with water masks (any layout waterline-eval reads)"
+    )
     p.add_argument("synth", help="render-scenes or waterline-sweep folder")
     p.add_argument("--out", required=True, help="output folder (report.html, compare.json)")
     p.add_argument("--results-real", metavar="CSV", help="results.csv of waterline-eval")
@@ -251,8 +254,22 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NEAR,FAR",
         help="band distances from the line as shares of the height (default: 0.03,0.15)",
     )
+    p.add_argument("--layout", choices=("mastr", "lars", "generic"), help="force REAL's layout")
+    p.add_argument("--water-value", type=int, metavar="N", help="generic layout: water id")
+    p.add_argument("--water-colour", metavar="R,G,B", help="generic layout: water colour")
+    p.add_argument("--colour-tolerance", type=float, default=0.0, metavar="D")
+    p.add_argument("--mask-suffix", default="_mask", help="generic flat layout (default: _mask)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
+
+
+def real_coding(args: argparse.Namespace):
+    """The REAL folder's mask coding from the layout options (None: the layout's own)."""
+    from realdata.eval_cli import make_coding
+
+    if args.water_value is None and args.water_colour is None:
+        return None
+    return make_coding("generic", args)
 
 
 def _band(text: str) -> tuple[float, float]:
@@ -344,8 +361,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     sides = {}
     for role in ("real", "synth"):
         try:
-            kind, loaders = open_set(getattr(args, role))
-        except (SetError, OSError, json.JSONDecodeError, KeyError) as err:
+            if role == "real":
+                opts = (real_coding(args), args.layout, args.mask_suffix)
+                kind, loaders = open_set(args.real, *opts)
+            else:
+                kind, loaders = open_set(args.synth)
+        except (SetError, OSError, ValueError, json.JSONDecodeError, KeyError) as err:
             fail(f"{role} set: {err}")
         sides[role] = SourceSet(str(getattr(args, role)), kind, loaders)
     errors = {}

@@ -86,6 +86,19 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help=f"seconds per image for an external command (default {DEFAULT_TIMEOUT_S:g})",
     )
+    c = p.add_argument_group("sim-to-real")
+    c.add_argument(
+        "--compare",
+        metavar="SYNTH",
+        help="also measure the sim-to-real statistics of FOLDER against this render-scenes "
+        "or waterline-sweep folder (written to OUT/compare/, summarised in report.html); "
+        "the same as waterline-compare FOLDER SYNTH",
+    )
+    c.add_argument(
+        "--compare-results",
+        metavar="CSV",
+        help="with --compare: the synthetic set's results.csv (detector error distributions)",
+    )
     e = p.add_argument_group("execution")
     e.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     e.add_argument("--no-report", action="store_true", help="skip overlays and report.html")
@@ -185,6 +198,9 @@ def run(args: argparse.Namespace, extra_sections=None) -> dict[str, Any]:
         log=log,
     )
     rows, summary = eval_report.write_tables(out, outcome.records, outcome.bad, detectors)
+    extra_sections = list(extra_sections or [])
+    if args.compare:
+        extra_sections.append(_compare_section(args, coding, layout, out, log))
     if not args.no_report:
 
         def truth_of(rec):
@@ -209,6 +225,45 @@ def run(args: argparse.Namespace, extra_sections=None) -> dict[str, Any]:
         f"in {outcome.wall_s:.1f} s -> {out / 'summary.csv'}"
     )
     return {"outcome": outcome, "summary": summary, "out": out}
+
+
+def _compare_section(args: argparse.Namespace, coding, layout: str, out: Path, log) -> str:
+    """Run the sim-to-real comparison (realdata.compare) and summarise it for the report."""
+    import html
+
+    from realdata.compare import SourceSet, compare, read_errors
+    from realdata.frames import SetError, open_set
+
+    try:
+        real = SourceSet(
+            str(args.root), layout, open_set(args.root, coding, layout, args.mask_suffix)[1]
+        )
+        kind, loaders = open_set(args.compare)
+        synth = SourceSet(str(args.compare), kind, loaders)
+        errors = {"real": read_errors(out / "results.csv")}
+        if args.compare_results:
+            errors["synth"] = read_errors(args.compare_results)
+        result = compare(real, synth, out / "compare", errors, progress=not args.quiet)
+    except SetError as err:
+        raise ValueError(f"--compare: {err}") from None
+    flagged = [k for k, v in result["flags"].items() if v]
+    r, sy = (result[s]["statistics"]["ratio"] for s in ("real", "synth"))
+
+    def fmt(d):
+        vals = [d.get("median"), d.get("q1"), d.get("q3")]
+        if any(v is None for v in vals):
+            return "-"
+        return f"{vals[0]:.2f} ({vals[1]:.2f}-{vals[2]:.2f})"
+
+    log(f"sim-to-real: luma ratio {fmt(r)} real vs {fmt(sy)} synthetic -> {out / 'compare'}")
+    return (
+        "<h2>Sim-to-real statistics</h2>"
+        f"<p>Against <code>{html.escape(str(args.compare))}</code>: water/bank luma ratio, "
+        f"median (IQR), real {fmt(r)}, synthetic {fmt(sy)}. Statistics where the synthetic "
+        f"set falls outside the real range: {html.escape(', '.join(flagged) or 'none')}. "
+        "The whole comparison, with plots: "
+        "<a href='compare/report.html'>compare/report.html</a>.</p>"
+    )
 
 
 def _logger():

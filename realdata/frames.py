@@ -1,9 +1,9 @@
 """Sets of annotated images as :class:`Frame` records, for ``waterline-compare``.
 
-Two folder kinds are read here, kept deliberately small: a MaSTr1325-layout
-folder (``NNNN.jpg|png`` + ``NNNNm.png``; ids 0 land, 1 water, 2 sky, 4 ignore;
-truth by the mask rule of :mod:`groundtruth.mask_truth`) and a ``render-scenes``
-or ``waterline-sweep`` folder (``image.png``, ``labels_mastr.png``, exact
+Two folder kinds are read here: a real set in any layout ``waterline-eval``
+reads (:mod:`realdata.layouts`: MaSTr1325, LaRS, generic; truth by the mask
+rule of :mod:`groundtruth.mask_truth`) and a ``render-scenes`` or
+``waterline-sweep`` folder (``image.png``, ``labels_mastr.png``, exact
 ``waterline.json``). Any other reader only has to yield :class:`Frame` or
 :class:`Skipped` records.
 """
@@ -11,7 +11,6 @@ or ``waterline-sweep`` folder (``image.png``, ``labels_mastr.png``, exact
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import NamedTuple
@@ -22,8 +21,6 @@ import numpy as np
 from groundtruth.mask_truth import waterline_from_mask
 
 MASTR_WATER, MASTR_SKY, MASTR_IGNORE = 1, 2, 4
-MASTR_VALUES = {0, MASTR_WATER, MASTR_SKY, MASTR_IGNORE}
-IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png")
 
 
 class Frame(NamedTuple):
@@ -64,42 +61,36 @@ def _read_mask(path: Path) -> np.ndarray:
     return mask
 
 
-def mastr_pairs(folder: Path) -> list[tuple[Path, Path]]:
-    """(image, mask) paths of a MaSTr1325-layout folder, sorted by name."""
-    images = [
-        p
-        for p in Path(folder).iterdir()
-        if p.suffix.lower() in IMAGE_SUFFIXES and not re.search(r"m$", p.stem)
-    ]
-    return [(p, p.with_name(f"{p.stem}m.png")) for p in sorted(images)]
+def read_pair_frame(image_path: Path, mask_path: Path | None, coding=None) -> Frame | Skipped:
+    """One image/mask pair, decoded by a :class:`realdata.layouts.MaskCoding` (MaSTr default)."""
+    from realdata.layouts import MASTR, BadInput, decode_mask, read_mask, read_rgb
+
+    coding = coding or MASTR
+    name = Path(image_path).name
+    try:
+        if mask_path is None or not Path(mask_path).exists():
+            return Skipped(name, "no mask")
+        image, mask = read_rgb(str(image_path)), read_mask(str(mask_path))
+    except (OSError, BadInput) as err:
+        return Skipped(name, str(err))
+    if mask.shape[:2] != image.shape[:2]:
+        mw, mh = mask.shape[1], mask.shape[0]
+        iw, ih = image.shape[1], image.shape[0]
+        return Skipped(name, f"mask is {mw}x{mh} px but the image is {iw}x{ih} px")
+    try:
+        decoded = decode_mask(mask, coding, Path(mask_path).name)
+    except BadInput as err:
+        return Skipped(name, str(err))
+    sky = decoded.sky if decoded.sky is not None and decoded.sky.any() else None
+    ignore = decoded.ignore if decoded.ignore is not None and decoded.ignore.any() else None
+    return Frame(
+        name, image, decoded.water, sky, waterline_from_mask(decoded.water, ignore), ignore
+    )
 
 
 def read_mastr_frame(image_path: Path, mask_path: Path) -> Frame | Skipped:
     """One MaSTr1325 pair (ids 0 land, 1 water, 2 sky, 4 ignore) as a :class:`Frame`."""
-    name = image_path.name
-    try:
-        if not mask_path.exists():
-            return Skipped(name, f"no mask {mask_path.name}")
-        image, mask = _read_rgb(image_path), _read_mask(mask_path)
-    except OSError as err:
-        return Skipped(name, str(err))
-    if mask.shape != image.shape[:2]:
-        mw, mh = mask.shape[1], mask.shape[0]
-        iw, ih = image.shape[1], image.shape[0]
-        return Skipped(name, f"mask is {mw}x{mh} px but the image is {iw}x{ih} px")
-    unknown = set(np.unique(mask).tolist()) - MASTR_VALUES
-    if unknown:
-        return Skipped(name, f"unknown mask values {sorted(unknown)[:5]} (MaSTr: 0, 1, 2, 4)")
-    water, ignore = mask == MASTR_WATER, mask == MASTR_IGNORE
-    sky = mask == MASTR_SKY
-    return Frame(
-        name,
-        image,
-        water,
-        sky if sky.any() else None,
-        waterline_from_mask(water, ignore if ignore.any() else None),
-        ignore if ignore.any() else None,
-    )
+    return read_pair_frame(image_path, mask_path)
 
 
 def synthetic_folders(folder: Path) -> list[Path]:
@@ -132,28 +123,46 @@ def read_synthetic_frame(folder: Path) -> Frame | Skipped:
     return Frame(folder.name, image, labels == MASTR_WATER, labels == MASTR_SKY, truth)
 
 
-def open_set(folder: str | Path) -> tuple[str, list[Callable[[], Frame | Skipped]]]:
+def open_set(
+    folder: str | Path, coding=None, layout: str | None = None, mask_suffix: str = "_mask"
+) -> tuple[str, list[Callable[[], Frame | Skipped]]]:
     """Recognise a folder and return (kind, one loader per record).
+
+    A ``render-scenes`` / ``waterline-sweep`` folder is ``synthetic``; anything
+    else is read with :func:`realdata.layouts.find_pairs` (MaSTr1325, LaRS or
+    generic, as ``waterline-eval`` reads it) and decoded with ``coding`` (by
+    default the layout's own ids; the generic layout needs one).
 
     Raises
     ------
     SetError
-        The folder is missing, or holds neither layout, or no record.
+        The folder is missing, or holds no layout, or no record.
     """
+    from realdata.layouts import LARS, MASTR, LayoutError, find_pairs
+
     folder = Path(folder)
     if not folder.is_dir():
         raise SetError(f"{folder} is not a folder")
     if (folder / "sweep.json").exists() or (folder / "manifest.jsonl").exists():
-        kind = "synthetic"
         loaders = [lambda f=f: read_synthetic_frame(f) for f in synthetic_folders(folder)]
-    else:
-        kind = "mastr"
-        loaders = [lambda p=p, m=m: read_mastr_frame(p, m) for p, m in mastr_pairs(folder)]
+        if not loaders:
+            raise SetError(f"{folder} holds no complete samples")
+        return "synthetic", loaders
+    try:
+        kind, pairs = find_pairs(folder, layout, mask_suffix)
+    except LayoutError as err:
+        raise SetError(str(err)) from None
+    if coding is None:
+        if kind == "generic":
+            raise SetError(f"{folder}: generic layout; give --water-value or --water-colour")
+        coding = MASTR if kind == "mastr" else LARS
+    loaders = [
+        lambda p=p: read_pair_frame(Path(p.image), p.mask and Path(p.mask), coding)
+        for p in pairs
+        if p.image
+    ]
     if not loaders:
-        raise SetError(
-            f"{folder} holds no samples: expected a MaSTr-layout folder (NNNN.jpg + "
-            "NNNNm.png) or a render-scenes / waterline-sweep folder (manifest.jsonl)"
-        )
+        raise SetError(f"{folder} holds no images")
     return kind, loaders
 
 

@@ -4,6 +4,7 @@ import doctest
 import json
 import os
 import shutil
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -11,7 +12,8 @@ import pytest
 
 import sweeps.load
 from realdata.export import main as export_main
-from realdata.frames import mastr_pairs, read_mastr_frame
+from realdata.frames import read_mastr_frame
+from realdata.layouts import find_pairs
 from sweeps import SampleError, load_sample
 from sweeps.dataset import read_manifest
 from sweeps.render_cli import main as render_main
@@ -41,7 +43,9 @@ def test_mastr_export_round_trips_the_truth_within_a_pixel(dataset, tmp_path):
     out = tmp_path / "mastr"
     assert export(dataset, "--format", "mastr", out) == 0
     names = json.loads((out / "export.json").read_text())["samples"]
-    pairs = mastr_pairs(out)
+    layout, found = find_pairs(out)  # the export is read back as waterline-eval reads it
+    assert layout == "mastr"
+    pairs = [(Path(p.image), Path(p.mask)) for p in found]
     assert [p.name for p, _ in pairs] == ["0000.png", "0001.png"]
     for image_path, mask_path in pairs:
         source = dataset / names[image_path.stem]

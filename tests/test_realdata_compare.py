@@ -153,19 +153,18 @@ def test_bad_images_are_skipped_with_their_reason(tmp_path):
     measured = measure_set(loaders, progress=False)
     assert [f["name"] for f in measured["frames"]] == ["0000.png"]
     reasons = {s["name"]: s["reason"] for s in measured["skipped"]}
-    assert reasons == {
-        "0001.png": "mask is 10x10 px but the image is 40x60 px",
-        "0002.png": "unknown mask values [7] (MaSTr: 0, 1, 2, 4)",
-        "0003.png": "no mask 0003m.png",
-        "0004.png": "cannot read image 0004.png",
-    }
+    assert set(reasons) == {"0001.png", "0002.png", "0003.png", "0004.png"}
+    assert reasons["0001.png"] == "mask is 10x10 px but the image is 40x60 px"
+    assert reasons["0002.png"] == "0002m.png: values 7 are not mastr ids (0, 1, 2, 4)"
+    assert reasons["0003.png"] == "no mask"
+    assert reasons["0004.png"].endswith("0004.png: cannot be decoded as an image")
 
 
 @pytest.mark.parametrize(
     "args, match",
     [
         (["{missing}", "{real}"], "real set: .* is not a folder"),
-        (["{empty}", "{real}"], "holds no samples"),
+        (["{empty}", "{real}"], "no image/mask pairs found"),
         (["{real}", "{real}", "--band", "0.2,0.1"], "--band needs"),
         (["{real}", "{real}", "--band", "x"], "--band must be"),
         (["{real}", "{real}", "--height", "4"], "--height must be"),
@@ -189,7 +188,7 @@ def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, match):
 
 def test_a_set_of_only_unusable_images_is_an_error(tmp_path, capsys):
     real = make_mastr(tmp_path / "real", (60, 50, 40), n=1)
-    (real / "0000m.png").unlink()
+    write_png(real / "0000m.png", np.ones((10, 10), np.uint8))  # a pair, but unusable
     with pytest.raises(SystemExit) as exc:
         main([str(real), str(real), "--out", str(tmp_path / "o"), "--quiet"])
     assert exc.value.code == 2 and "no usable image" in capsys.readouterr().err
@@ -201,3 +200,48 @@ def test_open_set_recognises_both_kinds(tmp_path):
     assert kind == "synthetic" and len(loaders) == 3
     frame = loaders[0]()
     np.testing.assert_allclose(frame.truth, 30.3)
+
+
+def test_waterline_eval_compare_writes_the_comparison_and_links_it(tmp_path, capsys):
+    """``waterline-eval --compare SYNTH`` = the eval plus waterline-compare of the same sets."""
+    from realdata import eval_cli
+
+    real = make_mastr(tmp_path / "real", (30, 60, 80), n=3)
+    synth = make_synth(tmp_path / "synth", (180, 150, 120), n=3)
+    out = tmp_path / "out"
+    rc = eval_cli.main(
+        [
+            str(real),
+            "--out",
+            str(out),
+            "--detectors",
+            "line-robust",
+            "--compare",
+            str(synth),
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    result = json.loads((out / "compare" / "compare.json").read_text())
+    assert result["real"]["n_images"] == 3 and result["synth"]["n_images"] == 3
+    assert "line-robust" in result["errors"]["real"]
+    assert result["flags"]["ratio"]  # dark real water vs bright synthetic water
+    report = (out / "report.html").read_text()
+    assert "Sim-to-real statistics" in report and "compare/report.html" in report
+
+
+def test_compare_reads_a_lars_real_set(tmp_path, capsys):
+    import shutil
+
+    src = make_mastr(tmp_path / "m", (30, 60, 80), n=2)
+    lars = tmp_path / "lars"
+    (lars / "images").mkdir(parents=True)
+    (lars / "semantic_masks").mkdir()
+    for p in sorted(src.glob("*.png")):
+        if p.stem.endswith("m"):
+            shutil.copy(p, lars / "semantic_masks" / f"{p.stem[:-1]}.png")
+        else:
+            shutil.copy(p, lars / "images" / p.name)
+    kind, loaders = open_set(lars)
+    frames = [load() for load in loaders]
+    assert kind == "lars" and all(isinstance(f, Frame) for f in frames)
