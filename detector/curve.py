@@ -21,7 +21,8 @@ repeated (``n_iter`` passes, alternating minimisation); the block path is
 interpolated to every column and refined to sub-pixel by minimising each column's
 continuous data term within +-1.5 rows (where the interpolated profile crosses
 ``(c_u + c_d) / 2``); a short moving average (``smooth`` columns) removes the
-per-column noise of that last step. Shadow verification (eq. 6) as ``wei2018``.
+per-column noise of that last step. Shadow verification (eq. 6) as ``wei2018``
+(``curve-strict``: as ``wei2018-strict``).
 """
 
 from __future__ import annotations
@@ -168,9 +169,14 @@ def _curve(image: np.ndarray, p: CurveParams) -> Outcome:
     return conclude(image, seg, y, p, model)
 
 
-register(
-    "curve",
-    CurveParams,
+_SUMMARY = (
     "non-straight waterline: dynamic programming on the eq. (9) energy with a "
-    "total-variation smoothness term, sub-pixel refinement",
+    "total-variation smoothness term, sub-pixel refinement"
+)
+register("curve", CurveParams, _SUMMARY)(_curve)
+register(
+    "curve-strict",
+    CurveParams,
+    f"{_SUMMARY}; strict reading: eq. (6) vetoes the final curve",
+    verify="final",
 )(_curve)

@@ -19,7 +19,8 @@ Because eq. (9) of any line costs ``O(W)`` from per-column prefix sums (see
    (accepted only where its energy is lower; repeated on a 4x smaller grid).
 
 Lines are parametrised by their end rows, so the search treats tilt and height alike,
-in pixels. The preprocessing and the shadow verification are those of ``wei2018``.
+in pixels. The preprocessing and the shadow verification are those of ``wei2018``
+(``line-global-strict``: those of ``wei2018-strict``).
 """
 
 from __future__ import annotations
@@ -236,9 +237,14 @@ def _line_global(image: np.ndarray, p: LineGlobalParams) -> Outcome:
     return conclude(image, seg, y, p, model)
 
 
-register(
-    "line-global",
-    LineGlobalParams,
+_SUMMARY = (
     "the paper's line energy (eq. 9) minimised over all lines "
-    "(prefix sums, exhaustive coarse search, compass refinement, sub-pixel polish)",
+    "(prefix sums, exhaustive coarse search, compass refinement, sub-pixel polish)"
+)
+register("line-global", LineGlobalParams, _SUMMARY)(_line_global)
+register(
+    "line-global-strict",
+    LineGlobalParams,
+    f"{_SUMMARY}; strict reading: eq. (6) vetoes the final line",
+    verify="final",
 )(_line_global)

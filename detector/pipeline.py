@@ -1,10 +1,18 @@
-"""Steps shared by the shadow-based detectors: preprocessing and the final verification.
+"""Steps shared by the shadow-based detectors: preprocessing and shadow verification.
 
 ``wei2018`` and its ablations, ``line-global`` and ``curve`` all run the paper's
-preprocessing (intrinsic image, eq. 5; histogram trough; background removal), then
-minimise the same two-region energy (eq. 9) over different families of boundaries,
-then accept or reject the result with shadow verification (eq. 6). Only the
-optimiser differs, so a comparison between them isolates it.
+preprocessing (intrinsic image, eq. 5; histogram trough; background removal) and
+minimise the same two-region energy (eq. 9) over different families of boundaries.
+Only the optimiser differs, so a comparison between them isolates it.
+
+Shadow verification (eq. 6) has two readings, chosen by ``verify``:
+
+* ``"preprocess"`` (the paper's flow, the default): after preprocessing, candidate
+  shadow regions of ``I_s`` are compared with their non-shadow neighbours
+  (:mod:`detector.shadow_regions`); with none verified the method stops ("no
+  waterline"), otherwise the energy's line is returned as it is.
+* ``"final"`` (the ``-strict`` methods): the energy is minimised first and eq. (6) is a
+  hard veto on the two regions of the final line.
 """
 
 from __future__ import annotations
@@ -17,6 +25,7 @@ from .base import Outcome, found, not_found
 from .energy import ColumnSums, column_sums
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, intrinsic_image, luma
 from .shadow import check_hsv_shadow, hsv_shadow_mask, region_rgb_means, verify_shadow
+from .shadow_regions import verify_candidates
 from .threshold import (
     background_mask,
     find_trough,
@@ -29,6 +38,7 @@ _CHOICES = {
     "background": ("intrinsic", "gray", "none"),
     "shadow_test": ("tam", "hsv", "none"),
     "intrinsic_range": ("fixed", "minmax"),
+    "verify": ("preprocess", "final"),
 }
 
 
@@ -72,7 +82,14 @@ class PipelineParams:
     min_region_fraction : float
         Each side of the final line must hold this share of the segmented domain. 2 %.
     hsv_min_contrast : float
-        HSV ablation: shadow fraction below the line minus above, at least. 0.2.
+        HSV ablation, ``verify="final"``: shadow fraction below the line minus above, at
+        least. 0.2.
+    verify : {"preprocess", "final"}
+        Where eq. (6) (or the HSV test) decides: on candidate shadow regions after
+        preprocessing, the paper's flow, or as a veto of the final line (``-strict``).
+    min_shadow_fraction : float
+        ``verify="preprocess"``: smallest candidate shadow region, as a share of the
+        segmented domain (tam), or smallest HSV shadow share of it (hsv). 1 %.
     """
 
     alpha: tuple[float, float, float] = PAPER_ALPHA
@@ -90,6 +107,8 @@ class PipelineParams:
     eps2: float = 4.0
     min_region_fraction: float = 0.02
     hsv_min_contrast: float = 0.2
+    verify: str = "preprocess"
+    min_shadow_fraction: float = 0.01
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "offsets"):
@@ -101,7 +120,8 @@ class PipelineParams:
             raise ValueError(f"offsets must be > 0, got {self.offsets}")
         if not 0 <= self.eps1 < self.eps2:
             raise ValueError(f"need 0 <= eps1 < eps2, got eps1={self.eps1}, eps2={self.eps2}")
-        for name in ("min_mode_fraction", "min_domain_fraction", "min_region_fraction"):
+        names = ("min_mode_fraction", "min_domain_fraction", "min_region_fraction")
+        for name in (*names, "min_shadow_fraction"):
             if not 0 <= getattr(self, name) < 0.5:
                 raise ValueError(f"{name} must be in [0, 0.5), got {getattr(self, name)}")
 
@@ -208,8 +228,49 @@ def prepare(image: np.ndarray, p: PipelineParams) -> tuple[Segmentation, dict, O
         "histogram_sigma": seg.diagnostics.get("histogram_sigma"),
     }
     problem = domain_problem(seg, p)
+    if not problem and p.verify == "preprocess":
+        problem = shadow_gate(image, seg, p, model)
     early = not_found(seg.domain.shape[1], problem, model, seg.diagnostics) if problem else None
     return seg, model, early
+
+
+def shadow_gate(image: np.ndarray, seg: Segmentation, p: PipelineParams, model: dict) -> str:
+    """The paper's flow: reason ``I_s`` holds no verified shadow, or ``""`` (facts into model).
+
+    ``tam``: eq. (6) on candidate shadow regions and their non-shadow neighbours
+    (:func:`detector.shadow_regions.verify_candidates`). ``hsv``: the HSV detector must
+    find shadow on at least ``min_shadow_fraction`` of the domain (the ablation's
+    "detect the shadow regions first").
+    """
+    if p.shadow_test == "tam":
+        check = verify_candidates(
+            image,
+            seg.diagnostics["gray"],
+            seg.domain,
+            p.alpha,
+            p.beta,
+            p.eps1,
+            p.eps2,
+            min_fraction=p.min_shadow_fraction,
+        )
+        model.update(
+            shadow_candidates=check.n_candidates,
+            shadow_compared=check.n_compared,
+            shadow_verified=check.n_verified,
+            shadow_verified_fraction=round(check.verified_fraction, 6),
+            candidate_ratio=list(check.best_ratio),
+        )
+        return "" if check.ok else f"the method stops after preprocessing: {check.reason}"
+    if p.shadow_test == "hsv":
+        share = float((seg.diagnostics["hsv_shadow"] & seg.domain).sum()) / seg.sums.total_n
+        model["hsv_shadow_fraction"] = round(share, 6)
+        if share < p.min_shadow_fraction:
+            return (
+                "the method stops after preprocessing: HSV shadow detection found shadow on "
+                f"{100 * share:.1f} % of the segmented image "
+                f"(< {100 * p.min_shadow_fraction:.1f} %)"
+            )
+    return ""
 
 
 def domain_problem(seg: Segmentation, p: PipelineParams) -> str:
@@ -231,7 +292,7 @@ def conclude(
     p: PipelineParams,
     model: dict,
 ) -> Outcome:
-    """Final step shared by the shadow-based methods: verify, then report.
+    """Final step shared by the shadow-based methods: verify (``-strict`` only), then report.
 
     Parameters
     ----------
@@ -246,7 +307,9 @@ def conclude(
     Returns
     -------
     Outcome
-        ``ok`` with the boundary, or ``no_waterline`` with eq. (6)'s (or the HSV test's) reason.
+        ``ok`` with the boundary, or ``no_waterline`` (degenerate regions; with
+        ``verify="final"`` also eq. (6)'s or the HSV test's reason). With
+        ``verify="preprocess"`` eq. (6) on the final regions is reported, not enforced.
     """
     h, w = seg.domain.shape
     diags = seg.diagnostics
@@ -273,13 +336,13 @@ def conclude(
     if p.shadow_test == "tam":
         check = verify_shadow(mean_u, mean_d, p.alpha, p.beta, p.eps1, p.eps2)
         model["shadow_ratio"] = list(check.ratio)
-        if not check.ok:
+        if not check.ok and p.verify == "final":
             return not_found(w, check.reason, model, diags)
     elif p.shadow_test == "hsv":
         ok, contrast, reason = check_hsv_shadow(
             diags["hsv_shadow"], seg.domain, boundary, p.hsv_min_contrast
         )
         model["hsv_shadow_contrast"] = round(contrast, 6)
-        if not ok:
+        if not ok and p.verify == "final":
             return not_found(w, reason, model, diags)
     return found(np.where(inside, boundary, np.nan), model, diags)

@@ -4,7 +4,9 @@ The paper's algorithm (its steps 1-6): choose steps ``a_t, b_t`` and the stop
 threshold ``epsilon``; intrinsic image (eq. 5); background segmentation by histogram
 trough; initial line ``L0``; update ``c_1, c_2`` (eqs. 12-13); move the line along
 ``dL/dt = -E'(L)`` (eq. 15) until ``sqrt(da^2 + db^2) <= epsilon``. Shadow verification
-(eq. 6) then accepts or rejects the line.
+(eq. 6) decides after preprocessing whether there are shadows to work with (the
+paper's flow, ``wei2018``); ``wei2018-strict`` instead vetoes the final line with it
+(see :mod:`detector.pipeline`).
 
 The gradient flow, eq. (11), as implemented
 ------------------------------------------
@@ -231,22 +233,24 @@ def _wei2018(image: np.ndarray, p: Wei2018Params) -> Outcome:
     return conclude(image, seg, line_rows(flow.a, flow.b, w), p, model)
 
 
-register(
-    "wei2018",
-    Wei2018Params,
-    "Wei & He 2018: intrinsic-image background removal, gradient flow on the line "
-    "energy (eqs. 9, 11, 15), shadow verification (eq. 6)",
-)(_wei2018)
-register(
-    "wei2018-gray",
-    Wei2018Params,
-    "ablation (paper Table 3): gray image instead of the intrinsic image for the "
-    "background threshold",
-    background="gray",
-)(_wei2018)
-register(
-    "wei2018-hsv",
-    Wei2018Params,
-    "ablation (paper Table 4): HSV shadow detection instead of shadow verification",
-    shadow_test="hsv",
-)(_wei2018)
+_SUMMARY = {
+    "wei2018": "Wei & He 2018: intrinsic-image background removal, shadow verification "
+    "(eq. 6) of the preprocessed image, gradient flow on the line energy (eqs. 9, 11, 15)",
+    "wei2018-gray": "ablation (paper Table 3): gray image instead of the intrinsic image for "
+    "the background threshold",
+    "wei2018-hsv": "ablation (paper Table 4): HSV shadow detection instead of shadow verification",
+}
+_ABLATION = {
+    "wei2018": {},
+    "wei2018-gray": {"background": "gray"},
+    "wei2018-hsv": {"shadow_test": "hsv"},
+}
+for _name, _summary in _SUMMARY.items():
+    register(_name, Wei2018Params, _summary, **_ABLATION[_name])(_wei2018)
+    register(
+        f"{_name}-strict",
+        Wei2018Params,
+        f"{_summary}; strict reading: eq. (6) vetoes the final line",
+        verify="final",
+        **_ABLATION[_name],
+    )(_wei2018)

@@ -16,6 +16,9 @@ of detectors. In TOML::
     [spec]                     # dotted overrides of the base SceneSpec
     "render.spp" = 32
     "camera.height_m" = 1.2
+
+    [detector_params]          # sensitivity axes: each combination runs as a variant
+    "wei2018.eps1" = [0.1, 0.25, 0.5]
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from scenes.spec import SceneSpec
+from sweeps.detector_params import Axis, axes_from_mapping, variants
 from sweeps.grid import GridError, grid_specs, parse_range
 
 #: Named water states: dotted WaterSpec overrides.
@@ -60,6 +64,7 @@ class SweepConfig:
     detectors: tuple[str, ...] = ("all",)
     spec: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+    detector_params: tuple[Axis, ...] = ()
 
     def specs(self) -> list[SceneSpec]:
         """Every spec of the grid, in a fixed order (scene slowest)."""
@@ -95,6 +100,10 @@ class SweepConfig:
                 f"detectors: unknown {', '.join(unknown)} (known: {', '.join(available)})"
             )
         return names
+
+    def detector_labels(self, available: list[str]) -> list[str]:
+        """:meth:`detector_names` plus one label per detector-parameter variant."""
+        return self.detector_names(available) + variants(self.detector_params, available)
 
     def water_of(self, spec: SceneSpec) -> str:
         """Name of the water state a spec of this grid was made with."""
@@ -137,8 +146,12 @@ def config_from_mapping(
     spec: dict[str, Any] | None = None,
     base: SweepConfig | None = None,
     name: str | None = None,
+    detector_params: tuple[Axis, ...] = (),
 ) -> SweepConfig:
-    """Apply grid entries (as in TOML ``[grid]``) on top of ``base``."""
+    """Apply grid entries (as in TOML ``[grid]``) on top of ``base``.
+
+    ``detector_params`` axes replace the base's axes of the same method and parameter.
+    """
     cfg = base or SweepConfig()
     unknown = sorted(set(grid) - set(GRID_KEYS))
     if unknown:
@@ -159,6 +172,10 @@ def config_from_mapping(
         changes["spec"] = {**cfg.spec, **spec}
     if name:
         changes["name"] = name
+    if detector_params:
+        given = {(m, n) for m, n, _ in detector_params}
+        kept = tuple(a for a in cfg.detector_params if (a[0], a[1]) not in given)
+        changes["detector_params"] = kept + tuple(detector_params)
     return replace(cfg, **changes)
 
 
@@ -170,9 +187,18 @@ def load_toml(path: str | Path, base: SweepConfig | None = None) -> SweepConfig:
         raise GridError(f"--config: cannot read {path}: {err.strerror}") from None
     except tomllib.TOMLDecodeError as err:
         raise GridError(f"--config: {path} is not valid TOML ({err})") from None
-    unknown = sorted(set(data) - {"grid", "spec", "name"})
+    unknown = sorted(set(data) - {"grid", "spec", "name", "detector_params"})
     if unknown:
-        raise GridError(f"--config: unknown table {unknown[0]!r} (allowed: grid, spec, name)")
+        raise GridError(
+            f"--config: unknown table {unknown[0]!r} (allowed: grid, spec, name, detector_params)"
+        )
+    table = data.get("detector_params", {})
+    if not isinstance(table, dict):
+        raise GridError("--config: detector_params must be a table")
     return config_from_mapping(
-        data.get("grid", {}), data.get("spec", {}), base, data.get("name", Path(path).stem)
+        data.get("grid", {}),
+        data.get("spec", {}),
+        base,
+        data.get("name", Path(path).stem),
+        axes_from_mapping(table),
     )

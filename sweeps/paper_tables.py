@@ -5,7 +5,13 @@ and Table 4 (shadow verification vs HSV shadow detection) give the detected
 rows at seven sample points of the waterline for the two variants on the
 same image, and the mean distance between the two lines. Here the same
 comparison is made on every sample of a sweep where both detectors ran, and
-each line is also scored against the exact truth.
+each line is also scored against the exact truth. :func:`table_summary` pools
+the frames where *both* lines exist (the only ones the paper's gap can be
+measured on): the mean gap beside the paper's, each line's error against the
+truth on those same frames, and whether the paper's ranking (its method closer
+to the truth than the ablation) holds. Each comparison is made for both
+readings of eq. (6): ``wei2018`` against ``wei2018-gray`` / ``wei2018-hsv`` (the
+paper's flow) and the ``-strict`` methods against each other.
 """
 
 from __future__ import annotations
@@ -88,10 +94,89 @@ def compare(
     return out
 
 
-def paper_tables(records: list[dict[str, Any]], samples_dir) -> dict[str, Any]:
-    """Both tables (empty lists where the detectors were not run)."""
+#: The two readings of eq. (6): the base method's suffix.
+READINGS = {"paper": "", "strict": "-strict"}
+
+
+def paper_tables(
+    records: list[dict[str, Any]], samples_dir, reading: str = "paper"
+) -> dict[str, Any]:
+    """Both tables for one reading (empty lists where the detectors were not run)."""
+    suffix = READINGS[reading]
     return {
-        key: compare(records, samples_dir, spec["versus"])
+        key: compare(records, samples_dir, spec["versus"] + suffix, base="wei2018" + suffix)
         for key, spec in PAPER.items()
         if key.startswith("table")
     }
+
+
+def table_summary(
+    comparison: list[dict[str, Any]], table: str, reading: str = "paper"
+) -> dict[str, Any]:
+    """Pool one table's per-frame comparison over the frames where both lines exist.
+
+    Parameters
+    ----------
+    comparison : list of dict
+        Output of :func:`compare` for ``table`` (``"table3"`` or ``"table4"``).
+    table : str
+    reading : {"paper", "strict"}
+
+    Returns
+    -------
+    dict
+        ``frames`` (compared), ``both`` (both lines found), ``mean_gap_px`` and
+        ``median_gap_px`` over those, ``paper_gap_px``, ``error_base_px`` and
+        ``error_versus_px`` (mean eq. 16 on the same frames), ``base_closer`` (frames
+        where the base line is closer to the truth), and ``ranking_holds`` (mean
+        error of the base below the ablation's; None without a pair).
+    """
+    suffix = READINGS[reading]
+    base, versus = "wei2018" + suffix, PAPER[table]["versus"] + suffix
+    both = [
+        c
+        for c in comparison
+        if c["mean_gap_px"] is not None
+        and c[f"error_{base}"] is not None
+        and c[f"error_{versus}"] is not None
+    ]
+    gaps = [c["mean_gap_px"] for c in both]
+    e_base = [c[f"error_{base}"] for c in both]
+    e_vs = [c[f"error_{versus}"] for c in both]
+
+    def mean(v: list[float]) -> float | None:
+        return float(np.mean(v)) if v else None
+
+    return {
+        "table": table,
+        "reading": reading,
+        "base": base,
+        "versus": versus,
+        "frames": len(comparison),
+        "both": len(both),
+        "mean_gap_px": mean(gaps),
+        "median_gap_px": float(np.median(gaps)) if gaps else None,
+        "paper_gap_px": PAPER[table]["mean_gap_px"],
+        "error_base_px": mean(e_base),
+        "error_versus_px": mean(e_vs),
+        "base_closer": int(sum(a < b for a, b in zip(e_base, e_vs, strict=True))),
+        "ranking_holds": None if not both else bool(mean(e_base) < mean(e_vs)),
+    }
+
+
+def summary_line(summary: dict[str, Any]) -> str:
+    """One plain sentence of :func:`table_summary` (for the CLI and the report)."""
+    s = summary
+    num = "Table 3" if s["table"] == "table3" else "Table 4"
+    if not s["both"]:
+        return (
+            f"{num} ({s['base']} vs {s['versus']}): no frame of {s['frames']} with both lines; "
+            f"paper gap {s['paper_gap_px']} px"
+        )
+    verdict = "holds" if s["ranking_holds"] else "does not hold"
+    return (
+        f"{num} ({s['base']} vs {s['versus']}): {s['both']} of {s['frames']} frames with both "
+        f"lines; mean gap {s['mean_gap_px']:.2f} px (paper {s['paper_gap_px']} px); error vs "
+        f"truth {s['error_base_px']:.2f} px vs {s['error_versus_px']:.2f} px, {s['base']} "
+        f"closer on {s['base_closer']}; the paper's ranking {verdict}"
+    )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 from collections import defaultdict
 from typing import Any
 
@@ -121,4 +122,54 @@ def heatmaps(rows: list[dict[str, Any]]) -> bytes | None:
     for ax in axes.ravel()[len(dets) :]:
         ax.axis("off")
     fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="median error (px)")
+    return _png(fig)
+
+
+def parameter_axes(rows: list[dict[str, Any]]) -> dict[tuple[str, str], list]:
+    """``(method, param) -> [(value, row), ...]`` over the parameter-variant rows."""
+    out: dict[tuple[str, str], list] = defaultdict(list)
+    for r in rows:
+        for part in filter(None, (r.get("detector_params") or "").split(";")):
+            name, _, text = part.partition("=")
+            try:
+                value = float(json.loads(text))
+            except (ValueError, TypeError):
+                continue  # non-numeric values (e.g. verify="final") are not plotted
+            out[(r["method"], name)].append((value, r))
+    return dict(out)
+
+
+def sensitivity(rows: list[dict[str, Any]], method: str, param: str) -> bytes | None:
+    """Detection rate and mean error (eq. 16) of one method against one of its parameters.
+
+    Rows are the sweep's variants ``method[param=value;...]``; other axes of the same
+    method are pooled. Left: share of scored samples with a line; right: mean and
+    median over those samples of the per-sample error.
+    """
+    pairs = [(v, r) for v, r in parameter_axes(rows).get((method, param), []) if r["has_truth"]]
+    values = sorted({v for v, _ in pairs})
+    if len(values) < 2:
+        return None
+    rate, mean, med, n_ok = [], [], [], []
+    for x in values:
+        members = [r for v, r in pairs if v == x]
+        err = [r["mae_px"] for r in members if not r["failed"] and r["mae_px"] is not None]
+        rate.append(1.0 - float(np.mean([r["failed"] for r in members])))
+        mean.append(float(np.mean(err)) if err else np.nan)
+        med.append(float(np.median(err)) if err else np.nan)
+        n_ok.append(f"{len(err)}/{len(members)}")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 3.2))
+    a1.plot(values, rate, marker="o")
+    for x, y, t in zip(values, rate, n_ok, strict=True):
+        a1.annotate(t, (x, y), textcoords="offset points", xytext=(0, 5), fontsize=7, ha="center")
+    a1.set_ylim(-0.03, 1.1)
+    a1.set_ylabel("detection rate (line returned)")
+    a2.plot(values, mean, marker="o", label="mean")
+    a2.plot(values, med, marker="s", ls="--", label="median")
+    a2.set_ylabel("error of detected lines, eq. (16) (px)")
+    a2.legend(fontsize=7)
+    for ax in (a1, a2):
+        ax.set_xlabel(f"{method}: {param}")
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{method}: sensitivity to {param}", fontsize=9)
     return _png(fig)

@@ -14,7 +14,7 @@ import numpy as np
 from groundtruth.overlay import GT_COLOUR, draw_waterline
 from sweeps import plots
 from sweeps.io import atomic_write_text, encode_png, read_png
-from sweeps.paper_tables import PAPER, paper_tables
+from sweeps.paper_tables import PAPER, READINGS, paper_tables, table_summary
 from sweeps.results import load_sample_result, read_results_csv
 from sweeps.tasks import truth_rows
 
@@ -169,41 +169,65 @@ def worst_cases(rows, sweep_dir: Path, samples_dir: Path, per_detector: int = 4)
 
 def paper_section(sweep_dir: Path, samples_dir: Path, rows) -> str:
     records = [load_sample_result(sweep_dir, sid) for sid in sorted({r["sample_id"] for r in rows})]
-    tables = paper_tables([r for r in records if r], samples_dir)
-    if not any(tables.values()):
+    records = [r for r in records if r]
+    by_reading = {rd: paper_tables(records, samples_dir, rd) for rd in READINGS}
+    if not any(any(t.values()) for t in by_reading.values()):
         return ""
     parts = [
         "<h2>The paper's comparisons (Tables 3 and 4)</h2>",
         f"<p class=note>Paper: full method errors {PAPER['errors_px']['figure 7(a)']} px and "
         f"{PAPER['errors_px']['figure 9(a)']} px on two hand-labelled images; mean gaps "
         f"{PAPER['table3']['mean_gap_px']} px (gray image) and "
-        f"{PAPER['table4']['mean_gap_px']} px (HSV shadows). Here: every sample, exact "
-        "truth.</p>",
+        f"{PAPER['table4']['mean_gap_px']} px (HSV shadows), the paper's method being the "
+        "closer one. Here: every sample, exact truth; gaps and errors pooled over the frames "
+        "where both lines exist; both readings of eq. (6) (the paper's flow and "
+        "<code>-strict</code>).</p>",
     ]
+    summary = []
+    for reading, tables in by_reading.items():
+        for key in ("table3", "table4"):
+            if tables[key]:
+                s = table_summary(tables[key], key, reading)
+                verdict = {True: "holds", False: "does not hold", None: "–"}[s["ranking_holds"]]
+                summary.append(
+                    [
+                        "Table 3" if key == "table3" else "Table 4",
+                        f"{s['base']} vs {s['versus']}",
+                        f"{s['both']} / {s['frames']}",
+                        s["mean_gap_px"],
+                        s["paper_gap_px"],
+                        s["error_base_px"],
+                        s["error_versus_px"],
+                        f"{s['base_closer']} / {s['both']}",
+                        verdict,
+                    ]
+                )
+    parts.append(
+        _table(
+            [
+                "table",
+                "lines compared",
+                "frames with both",
+                "mean gap (px)",
+                "paper gap (px)",
+                "error, paper's method (px)",
+                "error, ablation (px)",
+                "paper's method closer",
+                "paper's ranking",
+            ],
+            summary,
+        )
+    )
+    tables = by_reading["paper"]
     for key, title in (
         ("table3", "Table 3: intrinsic vs gray image"),
         ("table4", "Table 4: shadow verification vs HSV"),
     ):
-        comp = tables[key]
+        comp = [c for c in tables[key] if c["mean_gap_px"] is not None]
         if not comp:
             continue
         versus = PAPER[key]["versus"]
-        gaps = [c["mean_gap_px"] for c in comp if c["mean_gap_px"] is not None]
-        errs = {
-            n: [c[f"error_{n}"] for c in comp if c[f"error_{n}"] is not None]
-            for n in ("wei2018", versus)
-        }
-
-        def mean(values: list[float]) -> float | None:
-            return float(np.mean(values)) if values else None
-
-        parts.append(
-            f"<h3>{title}</h3><p>Mean gap between the lines over the {len(gaps)} of "
-            f"{len(comp)} images where both found one: <b>{_fmt(mean(gaps))} px</b> (paper "
-            f"{PAPER[key]['mean_gap_px']} px). Mean error against the truth: wei2018 "
-            f"{_fmt(mean(errs['wei2018']))} px on {len(errs['wei2018'])} images, {versus} "
-            f"{_fmt(mean(errs[versus]))} px on {len(errs[versus])}.</p>"
-        )
+        parts.append(f"<h3>{title} (the paper's reading), frames with both lines</h3>")
         body = []
         shown = sorted(comp, key=lambda c: (c["sample_id"].split("_")[0], c["elevation"]))
         if len(shown) > 6:
@@ -286,6 +310,16 @@ def build_report(sweep_dir: str | Path) -> Path:
         ):
             if png:
                 parts.append(f"<h2>{title}</h2>{_img(png, title)}")
+        for (method, param), _ in sorted(plots.parameter_axes(rows).items()):
+            png = plots.sensitivity(rows, method, param)
+            if png:
+                title = f"Sensitivity: {method} against {param}"
+                parts.append(
+                    f"<h2>{html.escape(title)}</h2><p class=note>Variants "
+                    f"<code>{html.escape(method)}[{html.escape(param)}=...]</code> of this "
+                    "sweep (other parameters of the same method pooled); the numbers are "
+                    "detections / scored samples.</p>" + _img(png, title)
+                )
         parts.append(paper_section(sweep_dir, samples_dir, rows))
         sheet = worst_cases(rows, sweep_dir, samples_dir)
         if sheet:

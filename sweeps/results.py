@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from sweeps.detector_params import describe, split_label
 from sweeps.io import atomic_write_json, atomic_write_text
 
 RESULTS_DIR = "results"
@@ -48,7 +49,10 @@ METRIC_COLS = [
     "n_truth",
 ]
 TIMING_COLS = ["detect_s", "render_s", "truth_s"]
-RESULT_COLS = PARAM_COLS[:1] + ["detector"] + PARAM_COLS[1:] + METRIC_COLS + TIMING_COLS
+#: ``detector`` is the label (``wei2018[eps1=0.1]`` for a parameter variant), ``method``
+#: the registered name and ``detector_params`` the overrides (``eps1=0.1``; empty if none).
+DETECTOR_COLS = ["detector", "method", "detector_params"]
+RESULT_COLS = PARAM_COLS[:1] + DETECTOR_COLS + PARAM_COLS[1:] + METRIC_COLS + TIMING_COLS
 GROUP_AXES = ["preset", "sun_elevation_deg", "sun_azimuth_deg", "turbidity", "water"]
 SUMMARY_COLS = [
     "group_by",
@@ -90,10 +94,13 @@ def rows_of(record: dict[str, Any]) -> list[dict[str, Any]]:
     for name, det in sorted(record["detections"].items()):
         score = det.get("score")
         row = {k: record["params"].get(k) for k in PARAM_COLS[1:]}
+        method, overrides = split_label(name)
         row.update(
             {
                 "sample_id": record["sample_id"],
                 "detector": name,
+                "method": method,
+                "detector_params": describe(overrides),
                 "status": det["status"],
                 "reason": det.get("reason", ""),
                 "has_truth": score is not None,
@@ -209,6 +216,8 @@ def read_results_csv(path: Path) -> list[dict[str, Any]]:
                 if k in (
                     "sample_id",
                     "detector",
+                    "method",
+                    "detector_params",
                     "preset",
                     "water",
                     "variant",

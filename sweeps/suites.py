@@ -44,9 +44,16 @@ SUITES: dict[str, SweepConfig] = {
         seeds=(0, 1, 2),
         sun_elev=(4.0, 25.0),
         sun_azim=(20.0,),
-        detectors=("wei2018", "wei2018-gray", "wei2018-hsv"),
+        detectors=(
+            "wei2018",
+            "wei2018-gray",
+            "wei2018-hsv",
+            "wei2018-strict",
+            "wei2018-gray-strict",
+            "wei2018-hsv-strict",
+        ),
         description="the paper's comparisons on the same images: intrinsic vs gray image "
-        "(Table 3), shadow verification vs HSV shadows (Table 4)",
+        "(Table 3), shadow verification vs HSV shadows (Table 4), both readings of eq. (6)",
     ),
     "quality": SweepConfig(
         name="quality",

@@ -78,6 +78,11 @@ def sample_params(spec: SceneSpec, config: SweepConfig, entry: dict[str, Any]) -
     }
 
 
+def sample_ids(config: SweepConfig) -> list[str]:
+    """Sample ids of a config's grid, in grid order."""
+    return [sample_id(s) for s in config.specs()]
+
+
 def detector_fingerprint() -> str:
     """Hash of the detector package's source: results of other code are not reused."""
     import detector
@@ -121,7 +126,7 @@ def run_sweep(
     if samples_dir.resolve() == out_dir.resolve():
         raise ValueError("--samples must not be the sweep folder itself (use a sub-folder)")
     specs = config.specs()
-    detectors = config.detector_names(available or available_methods())
+    detectors = config.detector_labels(available or available_methods())
     by_id = {sample_id(s): s for s in specs}
     fingerprint = detector_fingerprint()
     t_start = time.perf_counter()

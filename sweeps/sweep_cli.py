@@ -27,6 +27,7 @@ examples:
   waterline-sweep --suite paper-tables
   waterline-sweep --suite quality --reference-spp 256
   waterline-sweep --config grid.toml --scheduler tcp://10.0.0.5:8786
+  waterline-sweep --detectors wei2018 --detector-param wei2018.eps1=0.1,0.25,0.5
   waterline-sweep --scene lake,park --seed 0..2 --sun-elev 10,30 --sun-azim 0..180:90 \\
                   --water calm,wavy --detectors wei2018,line-global
   waterline-report out/demo                         # rebuild the report of a sweep folder
@@ -60,6 +61,14 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--turbidity", help="turbidity range, 1..10")
     g.add_argument("--water", help=f"water state(s): {', '.join(WATER_STATES)}")
     g.add_argument("--detectors", help="detector names, comma-separated, or 'all'")
+    g.add_argument(
+        "--detector-param",
+        action="append",
+        default=[],
+        metavar="METHOD.PARAM=VALUES",
+        help="sensitivity axis, repeatable: run METHOD once per value (product over its "
+        "axes), e.g. wei2018.eps1=0.1,0.25,0.5 or wei2018.eps2=2..6:2",
+    )
     g.add_argument(
         "--set",
         action="append",
@@ -118,7 +127,10 @@ def make_config(args: argparse.Namespace) -> SweepConfig:
     spec = parse_set(args.set)
     if args.spp is not None:
         spec["render.spp"] = args.spp
-    return config_from_mapping(grid, spec, cfg)
+    from sweeps.detector_params import parse_axis
+
+    axes = tuple(parse_axis(text) for text in args.detector_param)
+    return config_from_mapping(grid, spec, cfg, detector_params=axes)
 
 
 def check_args(args: argparse.Namespace) -> None:
@@ -141,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     specs = cfg.specs()
     from detector import available_methods
 
-    detectors = cfg.detector_names(available_methods())
+    detectors = cfg.detector_labels(available_methods())
     if args.dry_run:
         from sweeps.dataset import sample_id
 
@@ -189,6 +201,17 @@ def run(args: argparse.Namespace) -> int:
         f" [{split}] -> {out / 'results.csv'}",
         file=sys.stderr,
     )
+    if args.suite == "paper-tables" and outcome.rows:
+        from sweeps.paper_tables import READINGS, paper_tables, summary_line, table_summary
+        from sweeps.results import load_sample_result
+        from sweeps.sweep import sample_ids
+
+        records = [load_sample_result(out, sid) for sid in sample_ids(cfg)]
+        samples = Path(args.samples) if args.samples else out / "samples"
+        for reading in READINGS:
+            tables = paper_tables([r for r in records if r], samples, reading)
+            for key, comp in tables.items():
+                print(f"{PROG}: {summary_line(table_summary(comp, key, reading))}", file=sys.stderr)
     if not args.no_report and outcome.rows:
         from sweeps.report import build_report
 

@@ -80,13 +80,19 @@ def _clean(value: Any) -> Any:
 
 
 def detect_and_score(image: np.ndarray, y_truth: np.ndarray, method: str) -> dict[str, Any]:
-    """Run one detector and score it; never raises (errors become a status)."""
+    """Run one detector and score it; never raises (errors become a status).
+
+    ``method`` is a registered name or a variant label ``name[param=value;...]``
+    (:mod:`sweeps.detector_params`).
+    """
     from detector import detect
     from groundtruth.metrics import score_waterline
+    from sweeps.detector_params import split_label
 
     t0 = time.perf_counter()
     try:
-        wl = detect(image, method=method)
+        name, overrides = split_label(method)
+        wl = detect(image, method=name, **overrides)
     except Exception as err:  # a detector bug must not kill the sweep
         return {
             "status": "error",

@@ -95,7 +95,9 @@ def test_suites_match_their_definitions():
     back = SUITES["backlight"].specs()
     assert all(abs(s.sun.azimuth_deg) <= 35 and 3 <= s.sun.elevation_deg <= 30 for s in back)
     assert all(s.water.wave_amplitude_m > 0 for s in back)
-    assert SUITES["paper-tables"].detectors == ("wei2018", "wei2018-gray", "wei2018-hsv")
+    tables = SUITES["paper-tables"].detectors
+    assert tables[:3] == ("wei2018", "wei2018-gray", "wei2018-hsv")
+    assert tables[3:] == tuple(f"{d}-strict" for d in tables[:3])
 
 
 def test_sweep_writes_tables_and_report_and_resumes(tmp_path, capsys):
@@ -194,6 +196,10 @@ def test_second_sweep_into_the_same_folder_is_refused(tmp_path, capsys):
         (["--water", "stormy"], "unknown state 'stormy'"),
         (["--config", "/nope.toml"], "cannot read /nope.toml"),
         (["--scheduler", "tcp://x:1", "--dask-local", "2"], "exclude each other"),
+        (["--detector-param", "wei2018.eps1"], "expected METHOD.PARAM=VALUES"),
+        (["--detector-param", "wei2018.nope=1"], "unknown parameter(s) for method 'wei2018'"),
+        (["--detector-param", "wei2018.eps1=5"], "need 0 <= eps1 < eps2"),
+        (["--detector-param", "magic.eps1=1"], "unknown method 'magic'"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, match):
