@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from .base import Outcome, found, not_found
@@ -239,8 +240,9 @@ def shadow_gate(image: np.ndarray, seg: Segmentation, p: PipelineParams, model: 
 
     ``tam``: eq. (6) on candidate shadow regions and their non-shadow neighbours
     (:func:`detector.shadow_regions.verify_candidates`). ``hsv``: the HSV detector must
-    find shadow on at least ``min_shadow_fraction`` of the domain (the ablation's
-    "detect the shadow regions first").
+    find coherent shadow (the 3 x 3 erosion of its mask) on at least
+    ``min_shadow_fraction`` of the domain and 32 px (the ablation's "detect the shadow
+    regions first"); nothing verifies that it is a shadow.
     """
     if p.shadow_test == "tam":
         check = verify_candidates(
@@ -262,13 +264,17 @@ def shadow_gate(image: np.ndarray, seg: Segmentation, p: PipelineParams, model: 
         )
         return "" if check.ok else f"the method stops after preprocessing: {check.reason}"
     if p.shadow_test == "hsv":
-        share = float((seg.diagnostics["hsv_shadow"] & seg.domain).sum()) / seg.sums.total_n
+        # coherent shadow only: pixels whose 3 x 3 neighbourhood is all detected shadow
+        # (a speckled mask from noise or texture is not a shadow region)
+        mask = (seg.diagnostics["hsv_shadow"] & seg.domain).view(np.uint8)
+        core = cv2.erode(mask, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_REPLICATE)
+        share = float(cv2.countNonZero(core)) / seg.sums.total_n
         model["hsv_shadow_fraction"] = round(share, 6)
-        if share < p.min_shadow_fraction:
+        if share < p.min_shadow_fraction or cv2.countNonZero(core) < 32:
             return (
-                "the method stops after preprocessing: HSV shadow detection found shadow on "
-                f"{100 * share:.1f} % of the segmented image "
-                f"(< {100 * p.min_shadow_fraction:.1f} %)"
+                "the method stops after preprocessing: HSV shadow detection found coherent "
+                f"shadow on {100 * share:.1f} % of the segmented image "
+                f"(< {100 * p.min_shadow_fraction:.1f} %, or under 32 px)"
             )
     return ""
 

@@ -12,11 +12,11 @@ Candidates, as implemented
 The paper does not say how candidates are formed; shadows are "lower than that in
 non-shadow background", so they are the dark part of ``I_s``:
 
-1. Otsu's threshold on the luma of the segmented domain ``Omega`` (background removed);
-   the pixels at or below it are dark.
-2. 8-connected components of the dark mask (after a 3 x 3 opening that drops specks);
-   the ``max_candidates`` largest with at least ``min_fraction`` of ``Omega`` are the
-   candidates.
+1. Otsu's threshold on the luma of the segmented domain ``Omega`` (background removed),
+   smoothed by a 5 x 5 Gaussian so that sensor noise does not shred the regions; the
+   pixels at or below it are dark.
+2. 8-connected components of the dark mask; the ``max_candidates`` largest with at
+   least ``min_fraction`` of ``Omega`` are the candidates.
 3. Each candidate's non-shadow neighbour is the ring of ``Omega`` pixels within
    ``ring_px`` of it that are not dark; a ring of fewer than ``min_ring_px`` pixels
    cannot be compared and the candidate is skipped.
@@ -67,8 +67,12 @@ class CandidateCheck:
 
 
 def dark_mask(gray: np.ndarray, domain: np.ndarray) -> np.ndarray:
-    """``(H, W)`` bool: domain pixels at or below Otsu's threshold of the domain's luma."""
+    """``(H, W)`` bool: domain pixels at or below Otsu's threshold of the domain's luma.
+
+    The luma is smoothed (5 x 5 Gaussian) first; ``gray`` and ``domain`` are ``(H, W)``.
+    """
     check_plane(gray, "gray")
+    gray = cv2.GaussianBlur(np.asarray(gray, dtype=np.float32), (5, 5), 0)
     values = np.clip(np.rint(gray[domain]), 0, 255).astype(np.uint8).reshape(-1, 1)
     if values.size == 0 or int(values.min()) == int(values.max()):
         return np.zeros(gray.shape, dtype=bool)
@@ -120,9 +124,7 @@ def verify_candidates(
     if gray.shape != domain.shape or image.shape[:2] != domain.shape:
         raise ValueError(f"image {image.shape}, gray {gray.shape}, domain {domain.shape} differ")
     dark = dark_mask(gray, domain)
-    kernel = np.ones((3, 3), np.uint8)
-    dark8 = cv2.morphologyEx(dark.view(np.uint8), cv2.MORPH_OPEN, kernel)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(dark8, connectivity=8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(dark.view(np.uint8), connectivity=8)
     n_domain = max(int(domain.sum()), 1)
     areas = stats[1:, cv2.CC_STAT_AREA]
     order = [

@@ -247,6 +247,7 @@ _ABLATION = {
 }
 for _name, _summary in _SUMMARY.items():
     register(_name, Wei2018Params, _summary, **_ABLATION[_name])(_wei2018)
+for _name, _summary in _SUMMARY.items():
     register(
         f"{_name}-strict",
         Wei2018Params,

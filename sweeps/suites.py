@@ -12,8 +12,12 @@ from sweeps.grid import parse_range
 SUITES: dict[str, SweepConfig] = {
     "default": SweepConfig(
         name="default",
-        description="the README demo: lake, sun elevation 5..60, sun ahead-right (shadows fall "
-        "towards the camera), every detector",
+        sun_azim=(30.0,),
+        spec={"content.params.bank_distance_m": 30.0},
+        description="the README demo: lake with its wooded bank 30 m ahead (the paper's "
+        "near-bank range), sun elevation 5..60 ahead-right (azimuth 30: the trees cast "
+        "their shadows onto the water towards the camera, shorter as the sun rises), every "
+        "detector",
     ),
     "elevation": SweepConfig(
         name="elevation",

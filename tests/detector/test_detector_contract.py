@@ -15,8 +15,13 @@ METHODS = [
     "wei2018",
     "wei2018-gray",
     "wei2018-hsv",
+    "wei2018-strict",
+    "wei2018-gray-strict",
+    "wei2018-hsv-strict",
     "line-global",
+    "line-global-strict",
     "curve",
+    "curve-strict",
     "line-robust",
     "curve-robust",
     "otsu-column",
@@ -24,7 +29,7 @@ METHODS = [
 ]
 # the paper's pipeline and its variants: a lit bank over lit water is "no shadow" for
 # them; line-robust / curve-robust use eq. (6) only as a soft score and see the edge
-SHADOW_METHODS = METHODS[:5]
+SHADOW_METHODS = METHODS[:10]
 
 
 def check_contract(wl: Waterline, width: int, method: str) -> None:
@@ -113,6 +118,11 @@ def test_bad_images_give_no_waterline(case):
     # a lit bank over lit water is a boundary for them, so "no-shadow" is only required
     # of the shadow-based methods
     methods = SHADOW_METHODS if case == "no-shadow" else METHODS
+    if case == "no-sky-water-only":
+        # the HSV ablation in the paper's flow verifies nothing: Tsai's ratio + Otsu
+        # splits the water's own smooth texture into coherent "shadow" patches, so it
+        # searches and returns a line (its -strict form rejects it, tested here)
+        methods = [m for m in methods if m != "wei2018-hsv"]
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         for name in methods:

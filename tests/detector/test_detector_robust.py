@@ -16,12 +16,20 @@ def mae(y, truth):
 
 @pytest.mark.parametrize("seed, slope", [(0, 0.0), (1, 0.03), (2, -0.05)])
 def test_calm_water_mirror_brighter_than_the_bank(seed, slope):
-    # the renders' failure: no darker region below the waterline, eq. (6) rejects the
-    # paper's pipeline whatever the optimiser; the mirror is the evidence instead
+    # the renders' failure: no darker region below the waterline, so eq. (6) as a veto
+    # of the final line rejects the paper's pipeline whatever the optimiser (-strict)
     sc = make_reflection_scene(288, 704, slope=slope, seed=seed)
     for name in SHADOW_PIPELINE:
-        wl = detect(sc.image, name)
+        wl = detect(sc.image, f"{name}-strict")
         assert not wl.ok and "not darker" in wl.reason
+    # in the paper's flow eq. (6) only checks that the image holds shadows (here the dark
+    # trunks and crowns pass); eq. (9) is symmetric, so the brighter mirror below does
+    # not stop the energy from finding the edge (observed 0.06-0.18 px for the lines)
+    for name in SHADOW_PIPELINE:
+        wl = detect(sc.image, name)
+        assert wl.ok and wl.model["shadow_verified"] >= 1, name
+        assert mae(wl.y, sc.waterline) <= (0.5 if name != "curve" else 1.5), name
+    # the mirror is the robust methods' evidence
     for name in ("line-robust", "curve-robust"):
         wl = detect(sc.image, name)
         assert wl.ok and mae(wl.y, sc.waterline) <= 0.5, name

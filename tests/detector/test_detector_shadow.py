@@ -98,3 +98,36 @@ def test_hsv_mask_finds_dark_bluish_region():
         np.zeros((32, 32), bool), np.ones((32, 32), bool), np.full(32, 16.0), 0.2
     )
     assert not ok and "no shadow region below" in reason
+
+
+def _field(shadow_rgb, lit_rgb=(120.0, 150.0, 90.0), size=(60, 80)):
+    img = np.empty((*size, 3), np.uint8)
+    img[:] = lit_rgb
+    img[20:40, 20:60] = shadow_rgb
+    return img
+
+
+def test_candidate_region_verified_against_its_ring():
+    from detector.intrinsic import luma
+    from detector.shadow_regions import verify_candidates
+
+    # a tricolor-model shadow of the lit surface: T = alpha t + beta  =>  t = (T - beta) / alpha
+    lit = np.array([120.0, 150.0, 90.0])
+    shadow = (lit - np.array(PAPER_BETA)) / np.array(PAPER_ALPHA)
+    img = _field(shadow, lit)
+    dom = np.ones(img.shape[:2], bool)
+    check = verify_candidates(img, luma(img), dom, PAPER_ALPHA, PAPER_BETA, 0.25, 4.0)
+    assert check.ok and check.n_candidates == 1 and check.n_verified == 1
+    assert np.allclose(check.best_ratio, 1.0, atol=0.05)
+    assert check.verified_fraction == pytest.approx(20 * 40 / (60 * 80))
+    # a faint darkening (5 %) is below eps1 of the model's attenuation
+    faint = _field(lit * 0.95, lit)
+    check = verify_candidates(faint, luma(faint), dom, PAPER_ALPHA, PAPER_BETA, 0.25, 4.0)
+    assert not check.ok and "none of the 1 candidate" in check.reason
+    flat = np.full((40, 40, 3), 100, np.uint8)
+    check = verify_candidates(
+        flat, luma(flat), np.ones((40, 40), bool), PAPER_ALPHA, PAPER_BETA, 0.25, 4.0
+    )
+    assert not check.ok and check.n_candidates == 0 and "no dark region" in check.reason
+    with pytest.raises(ValueError, match="differ"):
+        verify_candidates(img, luma(img)[:10], dom, PAPER_ALPHA, PAPER_BETA, 0.25, 4.0)

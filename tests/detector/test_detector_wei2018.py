@@ -94,10 +94,29 @@ def test_start_in_the_background_is_a_trap(scene):
 
 def test_no_shadow_stops_the_method(scene):
     flat = make_scene(H, W, slope=0.06, waterline_row=80, noise_sigma=5, seed=7, shadow_length=0)
-    for method in ("wei2018", "wei2018-gray", "wei2018-hsv"):
+    for method in ("wei2018", "wei2018-gray", "wei2018-strict", "wei2018-gray-strict"):
         wl = detect(flat.image, method)
         assert wl.status == "no_waterline" and "shadow" in wl.reason
         assert np.isnan(wl.y).all()
+    # the paper's flow stops before the energy: no line was ever fitted
+    wl = detect(flat.image, "wei2018")
+    assert "stops after preprocessing" in wl.reason and "a" not in wl.model
+    assert wl.model["shadow_candidates"] >= 1 and wl.model["shadow_verified"] == 0
+    assert "shadow" in detect(flat.image, "wei2018-hsv-strict").reason
+
+
+def test_both_readings_share_the_flow_and_eps1_gates_the_paper_flow(scene):
+    # where eq. (6) passes both before and after the energy, the two readings return the
+    # same line (one flow); where a strict veto and the paper's flow differ is tested on
+    # the mirror scene (test_detector_robust). eps1 above every candidate's d/R stops
+    # the paper's flow before any line is fitted.
+    paper = detect(scene.image, "wei2018")
+    strict = detect(scene.image, "wei2018-strict")
+    assert paper.ok and strict.ok and paper.model["shadow_verified"] >= 1
+    np.testing.assert_array_equal(strict.y, paper.y)
+    ratio = max(paper.model["candidate_ratio"])
+    gated = detect(scene.image, "wei2018", eps1=ratio + 0.1, eps2=ratio + 5.0)
+    assert not gated.ok and "stops after preprocessing" in gated.reason and "a" not in gated.model
 
 
 def test_paper_fallback_whole_image_without_clear_trough():
@@ -113,10 +132,16 @@ def test_ablations_are_the_same_method_with_one_step_swapped(scene):
     hsv = detect(scene.image, "wei2018-hsv")
     assert gray.params["background"] == "gray" and gray.params["shadow_test"] == "tam"
     assert hsv.params["background"] == "intrinsic" and hsv.params["shadow_test"] == "hsv"
-    # Table 3's failure: the gray threshold removes the sky but not the lit water (as
-    # bright as the bank in gray), so the domain keeps both edges of the shadow band
-    # and the result fails eq. (6)
-    assert gray.model["threshold"] is not None and not gray.ok
+    # the gray threshold removes the sky but not the lit water (as bright as the bank in
+    # gray), so the domain keeps both edges of the shadow band: as a veto of the final
+    # line eq. (6) rejects it (-strict); in the paper's flow the shadow is verified
+    # first and the line lands on the upper edge, less precisely than with the
+    # intrinsic image (observed 0.33 px against 0.006 px)
+    strict = detect(scene.image, "wei2018-gray-strict")
+    assert strict.model["threshold"] is not None and not strict.ok
+    assert gray.ok and gray.model["shadow_verified"] >= 1
+    full = detect(scene.image, "wei2018")
+    assert mean_error(full.y, scene.waterline) < mean_error(gray.y, scene.waterline) <= 0.5
     # HSV detection segments this clean synthetic shadow well (the paper's failure
     # needs self-shadows and reflections); the line is then the binary mask's edge
     assert hsv.ok and mean_error(hsv.y, scene.waterline) <= 1.0
