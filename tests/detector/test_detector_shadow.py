@@ -119,7 +119,8 @@ def test_candidate_region_verified_against_its_ring():
     check = verify_candidates(img, luma(img), dom, PAPER_ALPHA, PAPER_BETA, 0.25, 4.0)
     assert check.ok and check.n_candidates == 1 and check.n_verified == 1
     assert np.allclose(check.best_ratio, 1.0, atol=0.05)
-    assert check.verified_fraction == pytest.approx(20 * 40 / (60 * 80))
+    # the mask is thresholded on smoothed luma: its edge may move by a pixel
+    assert check.verified_fraction == pytest.approx(20 * 40 / (60 * 80), rel=0.15)
     # a faint darkening (5 %) is below eps1 of the model's attenuation
     faint = _field(lit * 0.95, lit)
     check = verify_candidates(faint, luma(faint), dom, PAPER_ALPHA, PAPER_BETA, 0.25, 4.0)
