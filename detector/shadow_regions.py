@@ -12,6 +12,9 @@ Candidates, as implemented
 The paper does not say how candidates are formed; shadows are "lower than that in
 non-shadow background", so they are the dark part of ``I_s``:
 
+0. Everything runs at half resolution (2 x 2 area averages; the domain keeps the
+   blocks at least half inside it) when the image is at least 64 x 64: four times
+   less work, and the averaging already halves the sensor noise.
 1. Otsu's threshold on the luma of the segmented domain ``Omega`` (background removed),
    smoothed by a 5 x 5 Gaussian so that sensor noise does not shred the regions; the
    pixels at or below it are dark.
@@ -64,6 +67,18 @@ class CandidateCheck:
     best_ratio: tuple[float, float, float]
     verified_fraction: float
     reason: str
+
+
+def _halve(
+    image: np.ndarray, gray: np.ndarray, domain: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """2 x 2 area averages of the image and gray; the domain keeps blocks half inside it."""
+    h, w = (domain.shape[0] // 2) * 2, (domain.shape[1] // 2) * 2
+    size = (w // 2, h // 2)
+    img = cv2.resize(image[:h, :w], size, interpolation=cv2.INTER_AREA)
+    g = cv2.resize(np.asarray(gray[:h, :w], dtype=np.float32), size, interpolation=cv2.INTER_AREA)
+    dom = cv2.resize(domain[:h, :w].astype(np.float32), size, interpolation=cv2.INTER_AREA)
+    return img, g, dom >= 0.5
 
 
 def dark_mask(gray: np.ndarray, domain: np.ndarray) -> np.ndarray:
@@ -123,9 +138,12 @@ def verify_candidates(
     check_plane(domain, "domain")
     if gray.shape != domain.shape or image.shape[:2] != domain.shape:
         raise ValueError(f"image {image.shape}, gray {gray.shape}, domain {domain.shape} differ")
+    if min(domain.shape) >= 64:  # step 0: half resolution
+        image, gray, domain = _halve(image, gray, domain)
+        ring_px, min_ring_px = max(1, ring_px // 2), max(1, min_ring_px // 4)
     dark = dark_mask(gray, domain)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(dark.view(np.uint8), connectivity=8)
-    n_domain = max(int(domain.sum()), 1)
+    n_domain = max(int(domain.sum()), 1)  # shares below are of the (halved) domain
     areas = stats[1:, cv2.CC_STAT_AREA]
     order = [
         k + 1 for k in np.argsort(-areas, kind="stable") if areas[k] >= min_fraction * n_domain
