@@ -40,13 +40,19 @@ def detectors_of(rows: list[dict[str, Any]]) -> list[str]:
     return sorted({r["detector"] for r in rows})
 
 
+def line_style(detector: str, index: int) -> dict[str, Any]:
+    """Colour from a 20-colour cycle; dashed for ``-strict`` readings and parameter variants."""
+    dashed = detector.endswith("-strict") or "[" in detector
+    return {"color": plt.get_cmap("tab20")(index % 20), "ls": "--" if dashed else "-"}
+
+
 def error_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
     """Median per-sample error (eq. 16) vs an axis, band up to the 95th percentile."""
     values = sorted({r[axis] for r in rows})
     if len(values) < 2:
         return None
     fig, ax = plt.subplots(figsize=(7.5, 4.0))
-    for det in detectors_of(rows):
+    for k, det in enumerate(detectors_of(rows)):
         xs, med, p95 = [], [], []
         for x, members in _by(rows, axis, det).items():
             err = [m["mae_px"] for m in members if not m["failed"] and m["mae_px"] is not None]
@@ -55,7 +61,7 @@ def error_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
                 med.append(np.median(err))
                 p95.append(np.percentile(err, 95))
         if xs:
-            (line,) = ax.plot(xs, med, marker="o", ms=3, label=det)
+            (line,) = ax.plot(xs, med, marker="o", ms=3, label=det, **line_style(det, k))
             ax.fill_between(xs, med, p95, color=line.get_color(), alpha=0.12)
     ax.set_yscale("log")
     ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
@@ -73,10 +79,10 @@ def failure_rate_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
     if len(values) < 2:
         return None
     fig, ax = plt.subplots(figsize=(7.5, 3.2))
-    for det in detectors_of(rows):
+    for k, det in enumerate(detectors_of(rows)):
         pts = [(x, np.mean([m["failed"] for m in ms])) for x, ms in _by(rows, axis, det).items()]
         if pts:
-            ax.plot(*zip(*pts), marker="o", ms=3, label=det)
+            ax.plot(*zip(*pts), marker="o", ms=3, label=det, **line_style(det, k))
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel(AXIS_LABELS.get(axis, axis))
     ax.set_ylabel("failure rate (no waterline)")
