@@ -137,3 +137,19 @@ def test_cast_shadow_share_counts_the_band_below_the_truth():
     assert cast_shadow_share(shadow, np.full(w, np.nan), 10.0) is None
     with pytest.raises(ValueError, match="do not match"):
         cast_shadow_share(shadow, y[:5])
+
+
+def test_paper_tables_suite_prints_gaps_against_the_paper(tmp_path, capsys):
+    out = tmp_path / "pt"
+    args = ["--suite", "paper-tables", "--scene", "calibration", "--seed", "0"]
+    assert main([*args, "--sun-elev", "10", *TINY, "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    for line in (
+        "Table 3 (wei2018 vs wei2018-gray)",
+        "Table 4 (wei2018 vs wei2018-hsv)",
+        "Table 3 (wei2018-strict vs wei2018-gray-strict)",
+    ):
+        assert line in err
+    assert "54.28 px" in err and "193.46 px" in err
+    html = (out / "report.html").read_text()
+    assert "paper gap (px)" in html and "wei2018-strict vs wei2018-gray-strict" in html
