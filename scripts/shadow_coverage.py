@@ -21,11 +21,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from sweeps.cli_errors import OneLineParser, fail  # noqa: E402
 from sweeps.shadow_coverage import DEFAULT_BAND_PX, sample_coverage  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
+    ap = OneLineParser(
         description=__doc__.split("\n\n")[0],
         epilog=__doc__.split("\n\n", 1)[1],
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -36,13 +37,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--min-share", type=float, default=0.2, help="shadowed-frame threshold")
     args = ap.parse_args(argv)
     if not args.band_px > 0:
-        print(f"{ap.prog}: error: --band-px must be > 0", file=sys.stderr)
-        return 2
+        fail("--band-px must be > 0", ap.prog)
+    if args.results and not Path(args.results).is_file():
+        fail(f"--results: {args.results} is not a file", ap.prog)
     cover: dict[str, float | None] = {}
     for root in args.folders:
         if not Path(root).is_dir():
-            print(f"{ap.prog}: error: {root} is not a folder", file=sys.stderr)
-            return 2
+            fail(f"{root} is not a folder", ap.prog)
         for png in sorted(Path(root).rglob("shadow.png")):
             if (png.parent / "waterline.json").exists():
                 cover[png.parent.name] = sample_coverage(png.parent, args.band_px)
