@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 from collections import defaultdict
 from typing import Any
 
@@ -39,13 +40,19 @@ def detectors_of(rows: list[dict[str, Any]]) -> list[str]:
     return sorted({r["detector"] for r in rows})
 
 
+def line_style(detector: str, index: int) -> dict[str, Any]:
+    """Colour from a 20-colour cycle; dashed for ``-strict`` readings and parameter variants."""
+    dashed = detector.endswith("-strict") or "[" in detector
+    return {"color": plt.get_cmap("tab20")(index % 20), "ls": "--" if dashed else "-"}
+
+
 def error_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
     """Median per-sample error (eq. 16) vs an axis, band up to the 95th percentile."""
     values = sorted({r[axis] for r in rows})
     if len(values) < 2:
         return None
     fig, ax = plt.subplots(figsize=(7.5, 4.0))
-    for det in detectors_of(rows):
+    for k, det in enumerate(detectors_of(rows)):
         xs, med, p95 = [], [], []
         for x, members in _by(rows, axis, det).items():
             err = [m["mae_px"] for m in members if not m["failed"] and m["mae_px"] is not None]
@@ -54,7 +61,7 @@ def error_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
                 med.append(np.median(err))
                 p95.append(np.percentile(err, 95))
         if xs:
-            (line,) = ax.plot(xs, med, marker="o", ms=3, label=det)
+            (line,) = ax.plot(xs, med, marker="o", ms=3, label=det, **line_style(det, k))
             ax.fill_between(xs, med, p95, color=line.get_color(), alpha=0.12)
     ax.set_yscale("log")
     ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
@@ -72,10 +79,10 @@ def failure_rate_vs(rows: list[dict[str, Any]], axis: str) -> bytes | None:
     if len(values) < 2:
         return None
     fig, ax = plt.subplots(figsize=(7.5, 3.2))
-    for det in detectors_of(rows):
+    for k, det in enumerate(detectors_of(rows)):
         pts = [(x, np.mean([m["failed"] for m in ms])) for x, ms in _by(rows, axis, det).items()]
         if pts:
-            ax.plot(*zip(*pts), marker="o", ms=3, label=det)
+            ax.plot(*zip(*pts), marker="o", ms=3, label=det, **line_style(det, k))
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel(AXIS_LABELS.get(axis, axis))
     ax.set_ylabel("failure rate (no waterline)")
@@ -121,4 +128,54 @@ def heatmaps(rows: list[dict[str, Any]]) -> bytes | None:
     for ax in axes.ravel()[len(dets) :]:
         ax.axis("off")
     fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="median error (px)")
+    return _png(fig)
+
+
+def parameter_axes(rows: list[dict[str, Any]]) -> dict[tuple[str, str], list]:
+    """``(method, param) -> [(value, row), ...]`` over the parameter-variant rows."""
+    out: dict[tuple[str, str], list] = defaultdict(list)
+    for r in rows:
+        for part in filter(None, (r.get("detector_params") or "").split(";")):
+            name, _, text = part.partition("=")
+            try:
+                value = float(json.loads(text))
+            except (ValueError, TypeError):
+                continue  # non-numeric values (e.g. verify="final") are not plotted
+            out[(r["method"], name)].append((value, r))
+    return dict(out)
+
+
+def sensitivity(rows: list[dict[str, Any]], method: str, param: str) -> bytes | None:
+    """Detection rate and mean error (eq. 16) of one method against one of its parameters.
+
+    Rows are the sweep's variants ``method[param=value;...]``; other axes of the same
+    method are pooled. Left: share of scored samples with a line; right: mean and
+    median over those samples of the per-sample error.
+    """
+    pairs = [(v, r) for v, r in parameter_axes(rows).get((method, param), []) if r["has_truth"]]
+    values = sorted({v for v, _ in pairs})
+    if len(values) < 2:
+        return None
+    rate, mean, med, n_ok = [], [], [], []
+    for x in values:
+        members = [r for v, r in pairs if v == x]
+        err = [r["mae_px"] for r in members if not r["failed"] and r["mae_px"] is not None]
+        rate.append(1.0 - float(np.mean([r["failed"] for r in members])))
+        mean.append(float(np.mean(err)) if err else np.nan)
+        med.append(float(np.median(err)) if err else np.nan)
+        n_ok.append(f"{len(err)}/{len(members)}")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 3.2))
+    a1.plot(values, rate, marker="o")
+    for x, y, t in zip(values, rate, n_ok, strict=True):
+        a1.annotate(t, (x, y), textcoords="offset points", xytext=(0, 5), fontsize=7, ha="center")
+    a1.set_ylim(-0.03, 1.1)
+    a1.set_ylabel("detection rate (line returned)")
+    a2.plot(values, mean, marker="o", label="mean")
+    a2.plot(values, med, marker="s", ls="--", label="median")
+    a2.set_ylabel("error of detected lines, eq. (16) (px)")
+    a2.legend(fontsize=7)
+    for ax in (a1, a2):
+        ax.set_xlabel(f"{method}: {param}")
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{method}: sensitivity to {param}", fontsize=9)
     return _png(fig)

@@ -12,8 +12,12 @@ from sweeps.grid import parse_range
 SUITES: dict[str, SweepConfig] = {
     "default": SweepConfig(
         name="default",
-        description="the README demo: lake, sun elevation 5..60, sun ahead-right (shadows fall "
-        "towards the camera), every detector",
+        sun_azim=(30.0,),
+        spec={"content.params.bank_distance_m": 30.0},
+        description="the README demo: lake with its wooded bank 30 m ahead (the paper's "
+        "near-bank range), sun elevation 5..60 ahead-right (azimuth 30: the trees cast "
+        "their shadows onto the water towards the camera, shorter as the sun rises), every "
+        "detector",
     ),
     "elevation": SweepConfig(
         name="elevation",
@@ -44,9 +48,16 @@ SUITES: dict[str, SweepConfig] = {
         seeds=(0, 1, 2),
         sun_elev=(4.0, 25.0),
         sun_azim=(20.0,),
-        detectors=("wei2018", "wei2018-gray", "wei2018-hsv"),
+        detectors=(
+            "wei2018",
+            "wei2018-gray",
+            "wei2018-hsv",
+            "wei2018-strict",
+            "wei2018-gray-strict",
+            "wei2018-hsv-strict",
+        ),
         description="the paper's comparisons on the same images: intrinsic vs gray image "
-        "(Table 3), shadow verification vs HSV shadows (Table 4)",
+        "(Table 3), shadow verification vs HSV shadows (Table 4), both readings of eq. (6)",
     ),
     "quality": SweepConfig(
         name="quality",

@@ -78,6 +78,11 @@ def sample_params(spec: SceneSpec, config: SweepConfig, entry: dict[str, Any]) -
     }
 
 
+def sample_ids(config: SweepConfig) -> list[str]:
+    """Sample ids of a config's grid, in grid order."""
+    return [sample_id(s) for s in config.specs()]
+
+
 def detector_fingerprint(commands: tuple = ()) -> str:
     """Hash of the detector package's source (and of any external command detectors'
     templates and scripts): results of other code are not reused."""
@@ -126,7 +131,7 @@ def run_sweep(
         raise ValueError("--samples must not be the sweep folder itself (use a sub-folder)")
     specs = config.specs()
     names = [c.name for c in commands]
-    detectors = config.detector_names((available or available_methods()) + names)
+    detectors = config.detector_labels((available or available_methods()) + names)
     detectors += [n for n in names if n not in detectors]
     by_id = {sample_id(s): s for s in specs}
     fingerprint = detector_fingerprint(tuple(commands))

@@ -27,6 +27,7 @@ examples:
   waterline-sweep --suite paper-tables
   waterline-sweep --suite quality --reference-spp 256
   waterline-sweep --config grid.toml --scheduler tcp://10.0.0.5:8786
+  waterline-sweep --detectors wei2018 --detector-param wei2018.eps1=0.1,0.25,0.5
   waterline-sweep --scene lake,park --seed 0..2 --sun-elev 10,30 --sun-azim 0..180:90 \\
                   --water calm,wavy --detectors wei2018,line-global
   waterline-sweep --detector-cmd mynet='python mynet.py {image} {out}.png' --detectors wei2018
@@ -75,6 +76,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=60.0,
         metavar="S",
         help="seconds per image for an external command (default 60)",
+    )
+    g.add_argument(
+        "--detector-param",
+        action="append",
+        default=[],
+        metavar="METHOD.PARAM=VALUES",
+        help="sensitivity axis, repeatable: run METHOD once per value (product over its "
+        "axes), e.g. wei2018.eps1=0.1,0.25,0.5 or wei2018.eps2=2..6:2",
     )
     g.add_argument(
         "--set",
@@ -134,7 +143,10 @@ def make_config(args: argparse.Namespace) -> SweepConfig:
     spec = parse_set(args.set)
     if args.spp is not None:
         spec["render.spp"] = args.spp
-    return config_from_mapping(grid, spec, cfg)
+    from sweeps.detector_params import parse_axis
+
+    axes = tuple(parse_axis(text) for text in args.detector_param)
+    return config_from_mapping(grid, spec, cfg, detector_params=axes)
 
 
 def check_args(args: argparse.Namespace) -> None:
@@ -163,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
     if commands and args.suite == "quality":
         fail("--detector-cmd does not go with --suite quality")
     names = [c.name for c in commands]
-    detectors = cfg.detector_names(available + names)
+    detectors = cfg.detector_labels(available + names)
     detectors += [n for n in names if n not in detectors]
     if args.dry_run:
         from sweeps.dataset import sample_id
@@ -216,6 +228,17 @@ def run(args: argparse.Namespace) -> int:
         f" [{split}] -> {out / 'results.csv'}",
         file=sys.stderr,
     )
+    if args.suite == "paper-tables" and outcome.rows:
+        from sweeps.paper_tables import READINGS, paper_tables, summary_line, table_summary
+        from sweeps.results import load_sample_result
+        from sweeps.sweep import sample_ids
+
+        records = [load_sample_result(out, sid) for sid in sample_ids(cfg)]
+        samples = Path(args.samples) if args.samples else out / "samples"
+        for reading in READINGS:
+            tables = paper_tables([r for r in records if r], samples, reading)
+            for key, comp in tables.items():
+                print(f"{PROG}: {summary_line(table_summary(comp, key, reading))}", file=sys.stderr)
     if not args.no_report and outcome.rows:
         from sweeps.report import build_report
 

@@ -88,14 +88,23 @@ def detect_and_score(
     commands: tuple = (),
     image_path: str | None = None,
 ) -> dict[str, Any]:
-    """Run one detector (registered, or an external command) and score it; never raises."""
+    """Run one detector (registered, or an external command) and score it; never raises.
+
+    ``method`` is a registered name, a variant label ``name[param=value;...]``
+    (:mod:`sweeps.detector_params`) or the name of an external command detector.
+    """
     from detector import detect
     from groundtruth.metrics import score_waterline
+    from sweeps.detector_params import split_label
 
     t0 = time.perf_counter()
     command = next((c for c in commands if c.name == method), None)
     try:
-        wl = detect(image, method=method) if command is None else command(image, image_path)
+        if command is None:
+            name, overrides = split_label(method)
+            wl = detect(image, method=name, **overrides)
+        else:
+            wl = command(image, image_path)
     except Exception as err:  # a detector bug or a failing command must not kill the sweep
         return {
             "status": "error",
