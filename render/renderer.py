@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 
 from render.backend import mitsuba
+from render.denoise import denoise_radiance, guide_images
 from render.mitsuba_scene import LoadedScene, load_scene
 from render.sensor import SensorOutput, apply_sensor
 from scenes.build import build_scene
@@ -36,13 +37,18 @@ class RenderResult:
 
 
 def render_radiance(
-    loaded: LoadedScene, spp: int | None = None, seed: int | None = None
+    loaded: LoadedScene,
+    spp: int | None = None,
+    seed: int | None = None,
+    denoise: bool | None = None,
 ) -> np.ndarray:
     """Path-trace the loaded scene; (H, W, 3) float32 linear radiance.
 
     The sampler seed defaults to :meth:`SceneSpec.render_seed`, so the same
-    spec (and variant) gives bit-identical radiance (box filter). Non-square
-    pixels: the square-pixel film is area-averaged to the output rows.
+    spec (and variant) gives bit-identical radiance (box filter). With
+    ``denoise`` (default: the spec's ``render.denoise``) the film is denoised
+    by :mod:`render.denoise` before anything else. Non-square pixels: the
+    square-pixel film is area-averaged to the output rows.
     """
     mi = mitsuba(loaded.variant)
     cam = loaded.spec.camera
@@ -52,9 +58,24 @@ def render_radiance(
         seed=loaded.spec.render_seed() if seed is None else seed,
     )
     rad = np.array(img, dtype=np.float32).reshape(render_rows(cam), cam.width_px, -1)[..., :3]
+    if loaded.spec.render.denoise if denoise is None else denoise:
+        rad = denoised_film(loaded, rad)
+    return _to_output_rows(loaded, rad)
+
+
+def _to_output_rows(loaded: LoadedScene, rad: np.ndarray) -> np.ndarray:
+    cam = loaded.spec.camera
     if rad.shape[0] != cam.height_px:
         rad = cv2.resize(rad, (cam.width_px, cam.height_px), interpolation=cv2.INTER_AREA)
     return np.ascontiguousarray(rad)
+
+
+def denoised_film(loaded: LoadedScene, radiance: np.ndarray) -> np.ndarray:
+    """OIDN on radiance of the film's size (or the output size), guided by ray-cast guides."""
+    albedo, normal = guide_images(loaded, loaded.spec.render.guide_strata)
+    if radiance.shape != albedo.shape:  # output rows of a non-square-pixel camera
+        albedo, normal = _to_output_rows(loaded, albedo), _to_output_rows(loaded, normal)
+    return denoise_radiance(radiance, albedo, normal)
 
 
 def sense(spec: SceneSpec, radiance: np.ndarray) -> SensorOutput:
@@ -72,11 +93,15 @@ def render_spec(
     t1 = time.perf_counter()
     loaded = load_scene(spec, scene, variant)
     t2 = time.perf_counter()
-    radiance = render_radiance(loaded)
+    radiance = render_radiance(loaded, denoise=False)
     t3 = time.perf_counter()
+    if spec.render.denoise:
+        radiance = denoised_film(loaded, radiance)
+        timings["denoise"] = time.perf_counter() - t3
+    t3b = time.perf_counter()
     out = sense(spec, radiance)
     t4 = time.perf_counter()
-    timings.update(build=t1 - t0, load=t2 - t1, render=t3 - t2, sensor=t4 - t3)
+    timings.update(build=t1 - t0, load=t2 - t1, render=t3 - t2, sensor=t4 - t3b)
     return RenderResult(
         radiance, out.image, out.exposure, out.metered_luminance, loaded.variant, loaded, timings
     )

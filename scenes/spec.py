@@ -22,7 +22,16 @@ from typing import Any
 
 import numpy as np
 
-from scenes.validation import SpecError, bounded, check_fields, choice, from_data, to_data
+from scenes.validation import (
+    SpecError,
+    bounded,
+    check_fields,
+    choice,
+    flag,
+    from_data,
+    identity_data,
+    to_data,
+)
 
 SCHEMA_VERSION = 1
 CONVENTIONS_VERSION = "shoreline-conventions/1"
@@ -174,6 +183,15 @@ class RenderSpec(_Checked):
         "Mitsuba shapegroup instancing for tree groups; auto = only when the flattened "
         "meshes would exceed 3 M triangles (flat meshes render ~4x faster with llvm here)",
     )
+    denoise: bool = flag(
+        False,
+        "Open Image Denoise on the linear radiance, guided by albedo and normal images "
+        "(render.denoise); off by default until the quality defaults are recalibrated",
+        added=True,
+    )
+    guide_strata: int = bounded(
+        2, 1, 8, "sub-pixel strata per axis of the denoiser's guide images", added=True
+    )
 
 
 @dataclass(frozen=True)
@@ -240,7 +258,8 @@ class SceneSpec(_Checked):
     # -- derived quantities -------------------------------------------
     def content_hash(self) -> str:
         """SHA-256 (hex, 16 chars) of the canonical JSON of the spec."""
-        canon = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        # Fields added later leave the identity of older specs unchanged (ADDED).
+        canon = json.dumps(identity_data(self), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
     def render_seed(self) -> int:

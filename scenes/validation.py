@@ -23,14 +23,33 @@ class SpecError(ValueError):
     """A scene specification is invalid; the message names the field."""
 
 
-def bounded(default: Any, lo: float | None = None, hi: float | None = None, doc: str = "") -> Any:
+#: Metadata key of a field added after the first spec version: while it holds its
+#: default it is left out of a spec's identity (:func:`identity_data`), so specs
+#: written before the field existed keep their content hash and render seed.
+ADDED = "added"
+
+
+def bounded(
+    default: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    doc: str = "",
+    added: bool = False,
+) -> Any:
     """A dataclass field with an inclusive numeric range checked on construction."""
-    return dataclasses.field(default=default, metadata={"range": (lo, hi), "doc": doc})
+    meta = {"range": (lo, hi), "doc": doc, ADDED: added}
+    return dataclasses.field(default=default, metadata=meta)
 
 
-def choice(default: str, options: tuple[str, ...], doc: str = "") -> Any:
+def choice(default: str, options: tuple[str, ...], doc: str = "", added: bool = False) -> Any:
     """A string dataclass field restricted to ``options``."""
-    return dataclasses.field(default=default, metadata={"choices": options, "doc": doc})
+    meta = {"choices": options, "doc": doc, ADDED: added}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def flag(default: bool, doc: str = "", added: bool = False) -> Any:
+    """A boolean dataclass field."""
+    return dataclasses.field(default=default, metadata={"doc": doc, ADDED: added})
 
 
 def _type_name(tp: Any) -> str:
@@ -156,6 +175,33 @@ def from_data(cls: type[T], data: dict[str, Any], prefix: str = "") -> T:
         if prefix and not str(err).startswith(prefix):
             raise SpecError(f"{prefix}.{err}") from None
         raise
+
+
+def identity_data(obj: Any) -> Any:
+    """:func:`to_data`, less the added fields (see :data:`ADDED`) that hold their default.
+
+    Examples
+    --------
+    >>> @dataclasses.dataclass(frozen=True)
+    ... class Q:
+    ...     spp: int = bounded(32, 1, 64)
+    ...     denoise: bool = flag(False, added=True)
+    >>> identity_data(Q()), identity_data(Q(denoise=True))
+    ({'spp': 32}, {'spp': 32, 'denoise': True})
+    """
+    if dataclasses.is_dataclass(obj):
+        out = {}
+        for f in dataclasses.fields(obj):
+            value = getattr(obj, f.name)
+            if f.metadata.get(ADDED) and value == f.default:
+                continue
+            out[f.name] = identity_data(value)
+        return out
+    if isinstance(obj, (list, tuple)):
+        return [identity_data(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: identity_data(v) for k, v in obj.items()}
+    return obj
 
 
 def to_data(obj: Any) -> Any:
