@@ -65,11 +65,16 @@ def _surface_guides(loaded: LoadedScene, ray) -> tuple[np.ndarray, ...]:
     pi = loaded.mi_scene.ray_intersect_preliminary(ray)
     si = pi.compute_surface_interaction(ray)
     albedo = si.bsdf(ray).eval_diffuse_reflectance(si)
-    valid = np.atleast_1d(np.array(pi.is_valid(), dtype=bool))
-    shape = np.atleast_1d(np.array(pi.shape_index, dtype=np.int64))
-    alb = np.array(albedo, dtype=np.float64).reshape(3, -1).T
-    nrm = np.array(si.sh_frame.n, dtype=np.float64).reshape(3, -1).T
-    pos = np.array(si.p, dtype=np.float64).reshape(3, -1).T
+    if is_vectorised(loaded.variant):  # one kernel for all outputs, not one per conversion
+        import drjit as dr
+
+        dr.eval(pi.t, pi.shape_index, albedo, si.sh_frame.n, si.p)
+    # np.asarray first: a direct dtype conversion of a Dr.Jit array is ~100x slower.
+    valid = np.atleast_1d(np.asarray(pi.is_valid())).astype(bool)
+    shape = np.atleast_1d(np.asarray(pi.shape_index)).astype(np.int64)
+    alb, nrm, pos = (
+        np.asarray(v).astype(np.float64).reshape(3, -1).T for v in (albedo, si.sh_frame.n, si.p)
+    )
     return valid, shape, alb, nrm, pos
 
 
@@ -108,9 +113,7 @@ def _camera_rays(loaded: LoadedScene, strata: int) -> tuple[np.ndarray, np.ndarr
     sensor = loaded.mi_scene.sensors()[0]
     if is_vectorised(loaded.variant):
         ray, _ = sensor.sample_ray(0.0, 0.5, mi.Point2f(u, v), mi.Point2f(0.5, 0.5))
-        o = np.array(ray.o, dtype=np.float64).T
-        d = np.array(ray.d, dtype=np.float64).T
-        return o, d
+        return np.asarray(ray.o).astype(np.float64).T, np.asarray(ray.d).astype(np.float64).T
     o = np.empty((u.size, 3))
     d = np.empty((u.size, 3))
     for k in range(u.size):
