@@ -8,13 +8,15 @@ and hands the same :class:`~render.mitsuba_scene.LoadedScene` to
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
 from render.backend import mitsuba
 from render.denoise import denoise_radiance, guide_images
+from render.film_rays import FilmPaths, trace_film_paths
+from render.haze import apply_haze
 from render.mitsuba_scene import LoadedScene, load_scene
 from render.sensor import SensorOutput, apply_sensor
 from scenes.build import build_scene
@@ -41,14 +43,16 @@ def render_radiance(
     spp: int | None = None,
     seed: int | None = None,
     denoise: bool | None = None,
+    raw_film: bool = False,
 ) -> np.ndarray:
     """Path-trace the loaded scene; (H, W, 3) float32 linear radiance.
 
     The sampler seed defaults to :meth:`SceneSpec.render_seed`, so the same
-    spec (and variant) gives bit-identical radiance (box filter). With
-    ``denoise`` (default: the spec's ``render.denoise``) the film is denoised
-    by :mod:`render.denoise` before anything else. Non-square pixels: the
-    square-pixel film is area-averaged to the output rows.
+    spec (and variant) gives bit-identical radiance (box filter). The film is
+    then finished as the spec asks (:func:`finish_film`: denoising, haze);
+    ``denoise`` overrides the spec's ``render.denoise``. Non-square pixels:
+    the square-pixel film is area-averaged to the output rows. ``raw_film``
+    returns the film as rendered, before any of that.
     """
     mi = mitsuba(loaded.variant)
     cam = loaded.spec.camera
@@ -57,10 +61,12 @@ def render_radiance(
         spp=spp or loaded.spec.render.spp,
         seed=loaded.spec.render_seed() if seed is None else seed,
     )
-    rad = np.array(img, dtype=np.float32).reshape(render_rows(cam), cam.width_px, -1)[..., :3]
-    if loaded.spec.render.denoise if denoise is None else denoise:
-        rad = denoised_film(loaded, rad)
-    return _to_output_rows(loaded, rad)
+    film = np.array(img, dtype=np.float32).reshape(render_rows(cam), cam.width_px, -1)[..., :3]
+    if raw_film:
+        return film
+    if denoise is not None and denoise != loaded.spec.render.denoise:
+        loaded = replace(loaded, spec=loaded.spec.replace(**{"render.denoise": denoise}))
+    return finish_film(loaded, film)
 
 
 def _to_output_rows(loaded: LoadedScene, rad: np.ndarray) -> np.ndarray:
@@ -70,12 +76,35 @@ def _to_output_rows(loaded: LoadedScene, rad: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(rad)
 
 
-def denoised_film(loaded: LoadedScene, radiance: np.ndarray) -> np.ndarray:
-    """OIDN on radiance of the film's size (or the output size), guided by ray-cast guides."""
-    albedo, normal = guide_images(loaded, loaded.spec.render.guide_strata)
-    if radiance.shape != albedo.shape:  # output rows of a non-square-pixel camera
-        albedo, normal = _to_output_rows(loaded, albedo), _to_output_rows(loaded, normal)
+def denoised_film(
+    loaded: LoadedScene, radiance: np.ndarray, paths: FilmPaths | None = None
+) -> np.ndarray:
+    """OIDN on the film's radiance, guided by ray-cast guides (:mod:`render.denoise`)."""
+    albedo, normal = guide_images(loaded, loaded.spec.render.guide_strata, paths)
     return denoise_radiance(radiance, albedo, normal)
+
+
+def finish_film(loaded: LoadedScene, film: np.ndarray, timings: dict | None = None) -> np.ndarray:
+    """Denoise and haze the film's radiance as the spec asks; output rows.
+
+    Both steps work on the square-pixel film and share one cast of its rays.
+    """
+    spec = loaded.spec
+    timings = timings if timings is not None else {}
+    paths = None
+    if spec.render.denoise or spec.sky.visibility_km > 0.0:
+        t = time.perf_counter()
+        paths = trace_film_paths(loaded, spec.render.guide_strata)
+        timings["film_rays"] = time.perf_counter() - t
+    if spec.render.denoise:
+        t = time.perf_counter()
+        film = denoised_film(loaded, film, paths)
+        timings["denoise"] = time.perf_counter() - t
+    if spec.sky.visibility_km > 0.0:
+        t = time.perf_counter()
+        film = apply_haze(film, loaded, paths, spec.sky.visibility_km)
+        timings["haze"] = time.perf_counter() - t
+    return _to_output_rows(loaded, film)
 
 
 def sense(spec: SceneSpec, radiance: np.ndarray) -> SensorOutput:
@@ -93,11 +122,9 @@ def render_spec(
     t1 = time.perf_counter()
     loaded = load_scene(spec, scene, variant)
     t2 = time.perf_counter()
-    radiance = render_radiance(loaded, denoise=False)
+    radiance = render_radiance(loaded, raw_film=True)
     t3 = time.perf_counter()
-    if spec.render.denoise:
-        radiance = denoised_film(loaded, radiance)
-        timings["denoise"] = time.perf_counter() - t3
+    radiance = finish_film(loaded, radiance, timings)
     t3b = time.perf_counter()
     out = sense(spec, radiance)
     t4 = time.perf_counter()

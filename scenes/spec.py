@@ -91,6 +91,13 @@ class SkySpec(_Checked):
     turbidity: float = bounded(3.0, 1.0, 10.0, "atmospheric turbidity")
     ground_albedo: float = bounded(0.3, 0.0, 1.0, "albedo used by the sky model")
     intensity_scale: float = bounded(1.0, 0.0, 100.0, "sunsky sky_scale")
+    visibility_km: float = bounded(
+        0.0,
+        0.0,
+        1000.0,
+        "meteorological visibility of haze (Koschmieder, render.haze); 0 = clear air, no haze",
+        added=True,
+    )
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from groundtruth.waterline import waterline_by_bisection
-from render.denoise import denoise_radiance, fresnel_dielectric, guide_images
+from render.denoise import denoise_radiance, guide_images
+from render.film_rays import fresnel_dielectric
 from render.mitsuba_scene import load_scene
 from render.renderer import render_radiance, render_spec
 from scenes.build import build_scene
