@@ -18,6 +18,7 @@ import numpy as np
 
 from render.backend import is_vectorised, mitsuba
 from render.mitsuba_scene import LoadedScene, load_scene, use_instancing
+from render.sky import SUN_DISK_DISTANCE_M
 
 MISS = -1
 CHUNK_RAYS = 1 << 22
@@ -128,8 +129,17 @@ def cast_rays(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) 
             out.normal[k] = [float(si.n[0]), float(si.n[1]), float(si.n[2])]
     flip = np.einsum("ij,ij->i", out.normal, directions) > 0.0
     out.normal[flip] *= -1.0
+    sky_shapes = sky_shape_indices(loaded)
+    if sky_shapes:  # the clouded sky's sun disk is sky, not a surface
+        sky = out.valid & np.isin(out.shape, sky_shapes)
+        out.valid[sky], out.t[sky], out.shape[sky], out.prim[sky] = False, np.inf, MISS, MISS
     out.position[~out.valid] = np.nan
     return out
+
+
+def sky_shape_indices(loaded: LoadedScene) -> list[int]:
+    """Shapes that stand for the sky (the sun disk of a clouded sky, render.sky)."""
+    return [k for k, s in enumerate(loaded.shape_semantics) if s == "sky"]
 
 
 def rays_blocked(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
@@ -137,13 +147,19 @@ def rays_blocked(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarra
     n = len(origins)
     out = np.zeros(n, dtype=bool)
     mi = mitsuba(loaded.variant)
+    # A clouded sky's sun disk (render.sky) lies far beyond everything that can shade.
+    maxt = 0.5 * SUN_DISK_DISTANCE_M if sky_shape_indices(loaded) else None
     if is_vectorised(loaded.variant):
         for s, e, ray in _ray_batches(mi, origins, directions):
+            if maxt is not None:
+                ray.maxt = mi.Float(maxt)
             out[s:e] = np.array(loaded.mi_scene.ray_test(ray), dtype=bool)
     else:
         scene = loaded.mi_scene
         for k in range(n):
             ray = _scalar_ray(mi, origins[k], directions[k])
+            if maxt is not None:
+                ray.maxt = maxt
             out[k] = bool(scene.ray_test(ray))
     return out
 

@@ -7,6 +7,12 @@ sun, 0 in the umbra and in between in the penumbra. A surface whose normal
 (turned towards the camera) faces away from the sun is self-shadow; a pixel
 whose ray hits nothing is sky. Cast shadow on water is kept apart from cast
 shadow on land, because the paper's method rests on the former.
+
+Clouds (``sky.cloud_cover``, :mod:`scenes.clouds`): the sun disk is the one
+the renderer uses (widened where a cloud covers it), and the visible fraction
+stays geometric (the clouds' transmittance of the sun is a property of the
+whole scene, :func:`scenes.clouds.sun_through_clouds`). A hidden sun (full
+overcast, thick cloud) casts no shadow: every surface is lit.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ import numpy as np
 
 from groundtruth.raycast import Hits, rays_blocked, semantic_of_hits
 from render.mitsuba_scene import LoadedScene
+from scenes.clouds import sun_through_clouds
 
 #: shadow.png values.
 SHADOW_CLASSES: dict[str, int] = {
@@ -105,7 +112,8 @@ def sun_visibility_at(
         above float32 precision on far geometry.
     """
     spec = loaded.spec
-    dirs = sun_disk_directions(spec.sun_direction(), spec.sun.angular_diameter_deg, n_samples)
+    sun = sun_through_clouds(spec)
+    dirs = sun_disk_directions(spec.sun_direction(), sun.angular_diameter_deg, n_samples)
     k = len(dirs)
     n = len(points)
     eps = 1e-3 + (1e-5 * distance_m if distance_m is not None else 0.0)
@@ -136,16 +144,20 @@ def shadow_maps(
     cam = loaded.spec.camera
     shape = (cam.height_px, cam.width_px)
     sem = semantic_of_hits(loaded, hits)
-    sun = loaded.spec.sun_direction()
-    facing = hits.normal @ sun > 0.0
+    water = sem == "water"
     vis = np.full(len(sem), np.nan)
     vis[hits.valid] = 0.0
+    cls = np.full(len(sem), SHADOW_CLASSES["sky"], dtype=np.uint8)
+    if sun_through_clouds(loaded.spec).hidden:  # overcast: no direct sun, nothing shadowed
+        cls[hits.valid & ~water] = SHADOW_CLASSES["lit"]
+        cls[hits.valid & water] = SHADOW_CLASSES["lit_water"]
+        return cls.reshape(shape), vis.astype(np.float32).reshape(shape)
+    sun = loaded.spec.sun_direction()
+    facing = hits.normal @ sun > 0.0
     todo = hits.valid & facing
     vis[todo] = sun_visibility_at(
         loaded, hits.position[todo], hits.normal[todo], n_samples, hits.t[todo]
     )
-    water = sem == "water"
-    cls = np.full(len(sem), SHADOW_CLASSES["sky"], dtype=np.uint8)
     cls[hits.valid & ~facing] = SHADOW_CLASSES["self_shadow"]
     for name, sel in (
         ("lit", vis >= 1.0),

@@ -120,6 +120,9 @@ def trace_surfaces(loaded: LoadedScene, origins: np.ndarray, directions: np.ndar
                 continue  # scalar: no BSDF to ask on a miss
             hit = _surfaces_of_batch(loaded, ray)
             valid[k], shape[k], alb[k], nrm[k], pos[k], t[k] = (v[0] for v in hit)
+    sky = [k for k, s in enumerate(loaded.shape_semantics) if s == "sky"]
+    if sky:  # a clouded sky's sun disk (render.sky) is sky
+        valid = valid & ~np.isin(shape, sky)
     shape = np.where(valid, shape, -1)
     t = np.where(valid, t, np.inf)
     flip = np.einsum("ij,ij->i", nrm, directions) > 0.0

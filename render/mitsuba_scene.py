@@ -16,6 +16,7 @@ import numpy as np
 import trimesh
 
 from render.backend import mitsuba
+from render.sky import SUN_DISK_ID, sky_emitters, sunsky_dict
 from scenes.camera import camera_axes_world, camera_centre_world, render_rows
 from scenes.geometry import InstanceGroup, Material, Scene, SceneObject
 from scenes.spec import SceneSpec
@@ -84,16 +85,8 @@ def sensor_dict(spec: SceneSpec, mi, spp: int | None = None) -> dict:
 
 
 def emitter_dict(spec: SceneSpec) -> dict:
-    """Mitsuba ``sunsky``: local frame Z up, ``sun_direction`` towards the sun."""
-    return {
-        "type": "sunsky",
-        "sun_direction": [float(v) for v in spec.sun_direction()],
-        "turbidity": spec.sky.turbidity,
-        "albedo": spec.sky.ground_albedo,
-        "sun_scale": spec.sun.intensity_scale,
-        "sky_scale": spec.sky.intensity_scale,
-        "sun_aperture": spec.sun.angular_diameter_deg,
-    }
+    """Mitsuba ``sunsky`` of the spec (the clear sky; see :mod:`render.sky`)."""
+    return sunsky_dict(spec)
 
 
 def bsdf_dict(mat: Material) -> dict:
@@ -210,7 +203,7 @@ def scene_dict(
         "integrator": integrator
         or {"type": "path", "max_depth": spec.render.max_depth, "hide_emitters": False},
         "sensor": sensor_dict(spec, mi, spp),
-        "sky": emitter_dict(spec),
+        **sky_emitters(spec, mi.variant()),
     }
     for obj in objects if objects is not None else flat_objects(spec, scene):
         d[obj.name] = mesh_shape(mi, obj, obj.name)
@@ -254,6 +247,8 @@ def load_scene(
         else:
             obj = by_name.get(sid)
             loaded.shape_names.append(sid)
-            loaded.shape_semantics.append(obj.semantic if obj else "unknown")
+            # The clouded sky's sun disk is sky to ground truth (render.sky).
+            semantic = "sky" if sid == SUN_DISK_ID else (obj.semantic if obj else "unknown")
+            loaded.shape_semantics.append(semantic)
             loaded.shape_instance_ids.append(obj.face_instance_ids if obj else None)
     return loaded

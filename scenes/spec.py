@@ -38,7 +38,7 @@ CONVENTIONS_VERSION = "shoreline-conventions/1"
 
 #: Named random streams; each consumer draws from its own generator so that
 #: adding draws in one place never shifts another (see :func:`SceneSpec.rng`).
-RNG_STREAMS = {"content": 1, "sensor": 2, "water": 3}
+RNG_STREAMS = {"content": 1, "sensor": 2, "water": 3, "clouds": 4}
 
 
 class _Checked:
@@ -91,6 +91,14 @@ class SkySpec(_Checked):
     turbidity: float = bounded(3.0, 1.0, 10.0, "atmospheric turbidity")
     ground_albedo: float = bounded(0.3, 0.0, 1.0, "albedo used by the sky model")
     intensity_scale: float = bounded(1.0, 0.0, 100.0, "sunsky sky_scale")
+    cloud_cover: float = bounded(
+        0.0,
+        0.0,
+        1.0,
+        "fraction of the sky under cloud (scenes.clouds): 0 clear sunsky, 1 CIE overcast, "
+        "in between a seeded cloud layer that can hide and soften the sun",
+        added=True,
+    )
     visibility_km: float = bounded(
         0.0,
         0.0,
