@@ -20,8 +20,9 @@ CIE overcast distribution) is ``OVERCAST_FRACTION`` of what the clear sun and
 sky would give at that sun elevation (overcast daylight is typically a fifth
 to a half of clear daylight); the sunlit clouds of a broken sky are uniform, with the
 luminance of a sky giving ``BROKEN_CLOUD_FRACTION`` of the clear
-illuminance, which makes them brighter than the blue sky between them. Colour: neutral (clouds scatter all
-wavelengths alike). These two fractions are model choices, not measurements.
+illuminance, which makes them brighter than the blue sky between them.
+Colour: neutral (clouds scatter all wavelengths alike). These two fractions
+are model choices, not measurements.
 
 The envmap's frame was measured (a bitmap that encodes its own texel
 coordinates, evaluated in known directions): with ``to_world`` a +90 deg

@@ -1,12 +1,12 @@
-"""Cloud cover: the baked sky, the sun through clouds, overcast truth (scenes.clouds, render.sky)."""
+"""Cloud cover: the baked sky, the sun through clouds, overcast truth (scenes.clouds)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from groundtruth.waterline import pixel_centre_hits
 from groundtruth.shadows import SHADOW_CLASSES, shadow_maps
+from groundtruth.waterline import pixel_centre_hits
 from render.mitsuba_scene import load_scene
 from render.renderer import render_radiance
 from render.sky import baked_sky, envmap_size, texel_directions
