@@ -17,7 +17,7 @@ import numpy as np
 
 from render.backend import is_vectorised, mitsuba
 from render.mitsuba_scene import LoadedScene
-from scenes.camera import render_rows
+from scenes.camera import ideal_film
 
 WATER_IOR_DEFAULT = 1.333
 
@@ -134,7 +134,7 @@ def film_ray_directions(loaded: LoadedScene, strata: int) -> tuple[np.ndarray, n
     """Origins and unit directions of the film's rays at strata x strata points per pixel."""
     mi = mitsuba(loaded.variant)
     cam = loaded.spec.camera
-    w, h = cam.width_px, render_rows(cam)
+    w, h, _ = ideal_film(cam)
     offs = (np.arange(strata) + 0.5) / strata
     uu = (np.arange(w)[None, :, None, None] + offs[None, None, None, :]) / w
     vv = (np.arange(h)[:, None, None, None] + offs[None, None, :, None]) / h
@@ -189,5 +189,5 @@ def trace_film_paths(loaded: LoadedScene, strata: int = 2) -> FilmPaths:
     refl /= np.maximum(np.linalg.norm(refl, axis=1, keepdims=True), 1e-12)
     mirror = trace_surfaces(loaded, first.position[on_water] + 1e-3 * n, refl)
     return FilmPaths(
-        render_rows(cam), cam.width_px, strata, dirs, first, on_water, fresnel, refl, mirror
+        ideal_film(cam)[1], ideal_film(cam)[0], strata, dirs, first, on_water, fresnel, refl, mirror
     )

@@ -17,7 +17,7 @@ import trimesh
 
 from render.backend import mitsuba
 from render.sky import SUN_DISK_ID, sky_emitters, sunsky_dict
-from scenes.camera import camera_axes_world, camera_centre_world, render_rows
+from scenes.camera import camera_axes_world, camera_centre_world, film_hfov_deg, ideal_film
 from scenes.geometry import InstanceGroup, Material, Scene, SceneObject
 from scenes.spec import SceneSpec
 
@@ -68,15 +68,15 @@ def sensor_dict(spec: SceneSpec, mi, spp: int | None = None) -> dict:
     cam = spec.camera
     return {
         "type": "perspective",
-        "fov": cam.hfov_deg,
+        "fov": film_hfov_deg(cam),
         "fov_axis": "x",
         "near_clip": 0.01,
         "far_clip": FAR_CLIP_M,
         "to_world": mi.ScalarTransform4f(sensor_to_world(spec).tolist()),
         "film": {
             "type": "hdrfilm",
-            "width": cam.width_px,
-            "height": render_rows(cam),
+            "width": ideal_film(cam)[0],
+            "height": ideal_film(cam)[1],
             "pixel_format": "rgb",
             "rfilter": {"type": "box"},
         },

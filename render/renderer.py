@@ -15,12 +15,13 @@ import numpy as np
 
 from render.backend import mitsuba
 from render.denoise import denoise_radiance, guide_images
+from render.distortion import distort_film
 from render.film_rays import FilmPaths, trace_film_paths
 from render.haze import apply_haze
 from render.mitsuba_scene import LoadedScene, load_scene
 from render.sensor import SensorOutput, apply_sensor
 from scenes.build import build_scene
-from scenes.camera import render_rows
+from scenes.camera import ideal_film, is_distorted
 from scenes.geometry import Scene
 from scenes.spec import SceneSpec
 
@@ -61,7 +62,8 @@ def render_radiance(
         spp=spp or loaded.spec.render.spp,
         seed=loaded.spec.render_seed() if seed is None else seed,
     )
-    film = np.array(img, dtype=np.float32).reshape(render_rows(cam), cam.width_px, -1)[..., :3]
+    film_w, film_h, _ = ideal_film(cam)
+    film = np.array(img, dtype=np.float32).reshape(film_h, film_w, -1)[..., :3]
     if raw_film:
         return film
     if denoise is not None and denoise != loaded.spec.render.denoise:
@@ -70,7 +72,10 @@ def render_radiance(
 
 
 def _to_output_rows(loaded: LoadedScene, rad: np.ndarray) -> np.ndarray:
+    """The film as the camera's image: lens distortion, or non-square pixels' rows."""
     cam = loaded.spec.camera
+    if is_distorted(cam):
+        return np.ascontiguousarray(distort_film(rad, cam))
     if rad.shape[0] != cam.height_px:
         rad = cv2.resize(rad, (cam.width_px, cam.height_px), interpolation=cv2.INTER_AREA)
     return np.ascontiguousarray(rad)

@@ -70,6 +70,21 @@ class CameraSpec(_Checked):
     heading_deg: float = bounded(0.0, -360.0, 360.0, "clockwise from +Y seen from above")
     x_m: float = bounded(0.0, -1e5, 1e5)
     y_m: float = bounded(0.0, -1e5, 1e5)
+    # Lens distortion, OpenCV's model (scenes.camera): radial k1, k2, k3, tangential p1, p2.
+    k1: float = bounded(0.0, -1.0, 1.0, "radial distortion (OpenCV k1)", added=True)
+    k2: float = bounded(0.0, -1.0, 1.0, "radial distortion (OpenCV k2)", added=True)
+    p1: float = bounded(0.0, -0.1, 0.1, "tangential distortion (OpenCV p1)", added=True)
+    p2: float = bounded(0.0, -0.1, 0.1, "tangential distortion (OpenCV p2)", added=True)
+    k3: float = bounded(0.0, -1.0, 1.0, "radial distortion (OpenCV k3)", added=True)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if any(self.distortion()) and self.pixel_aspect != 1.0:
+            raise SpecError("camera: lens distortion needs square pixels (pixel_aspect = 1)")
+
+    def distortion(self) -> tuple[float, float, float, float, float]:
+        """OpenCV's distortion coefficients ``(k1, k2, p1, p2, k3)``."""
+        return (self.k1, self.k2, self.p1, self.p2, self.k3)
 
 
 @dataclass(frozen=True)
