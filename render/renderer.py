@@ -8,16 +8,20 @@ and hands the same :class:`~render.mitsuba_scene.LoadedScene` to
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
 
 from render.backend import mitsuba
+from render.denoise import denoise_radiance, guide_images
+from render.distortion import distort_film
+from render.film_rays import FilmPaths, trace_film_paths
+from render.haze import apply_haze
 from render.mitsuba_scene import LoadedScene, load_scene
 from render.sensor import SensorOutput, apply_sensor
 from scenes.build import build_scene
-from scenes.camera import render_rows
+from scenes.camera import ideal_film, is_distorted
 from scenes.geometry import Scene
 from scenes.spec import SceneSpec
 
@@ -36,13 +40,20 @@ class RenderResult:
 
 
 def render_radiance(
-    loaded: LoadedScene, spp: int | None = None, seed: int | None = None
+    loaded: LoadedScene,
+    spp: int | None = None,
+    seed: int | None = None,
+    denoise: bool | None = None,
+    raw_film: bool = False,
 ) -> np.ndarray:
     """Path-trace the loaded scene; (H, W, 3) float32 linear radiance.
 
     The sampler seed defaults to :meth:`SceneSpec.render_seed`, so the same
-    spec (and variant) gives bit-identical radiance (box filter). Non-square
-    pixels: the square-pixel film is area-averaged to the output rows.
+    spec (and variant) gives bit-identical radiance (box filter). The film is
+    then finished as the spec asks (:func:`finish_film`: denoising, haze);
+    ``denoise`` overrides the spec's ``render.denoise``. Non-square pixels:
+    the square-pixel film is area-averaged to the output rows. ``raw_film``
+    returns the film as rendered, before any of that.
     """
     mi = mitsuba(loaded.variant)
     cam = loaded.spec.camera
@@ -51,10 +62,54 @@ def render_radiance(
         spp=spp or loaded.spec.render.spp,
         seed=loaded.spec.render_seed() if seed is None else seed,
     )
-    rad = np.array(img, dtype=np.float32).reshape(render_rows(cam), cam.width_px, -1)[..., :3]
+    film_w, film_h, _ = ideal_film(cam)
+    film = np.array(img, dtype=np.float32).reshape(film_h, film_w, -1)[..., :3]
+    if raw_film:
+        return film
+    if denoise is not None and denoise != loaded.spec.render.denoise:
+        loaded = replace(loaded, spec=loaded.spec.replace(**{"render.denoise": denoise}))
+    return finish_film(loaded, film)
+
+
+def _to_output_rows(loaded: LoadedScene, rad: np.ndarray) -> np.ndarray:
+    """The film as the camera's image: lens distortion, or non-square pixels' rows."""
+    cam = loaded.spec.camera
+    if is_distorted(cam):
+        return np.ascontiguousarray(distort_film(rad, cam))
     if rad.shape[0] != cam.height_px:
         rad = cv2.resize(rad, (cam.width_px, cam.height_px), interpolation=cv2.INTER_AREA)
     return np.ascontiguousarray(rad)
+
+
+def denoised_film(
+    loaded: LoadedScene, radiance: np.ndarray, paths: FilmPaths | None = None
+) -> np.ndarray:
+    """OIDN on the film's radiance, guided by ray-cast guides (:mod:`render.denoise`)."""
+    albedo, normal = guide_images(loaded, loaded.spec.render.guide_strata, paths)
+    return denoise_radiance(radiance, albedo, normal)
+
+
+def finish_film(loaded: LoadedScene, film: np.ndarray, timings: dict | None = None) -> np.ndarray:
+    """Denoise and haze the film's radiance as the spec asks; output rows.
+
+    Both steps work on the square-pixel film and share one cast of its rays.
+    """
+    spec = loaded.spec
+    timings = timings if timings is not None else {}
+    paths = None
+    if spec.render.denoise or spec.sky.visibility_km > 0.0:
+        t = time.perf_counter()
+        paths = trace_film_paths(loaded, spec.render.guide_strata)
+        timings["film_rays"] = time.perf_counter() - t
+    if spec.render.denoise:
+        t = time.perf_counter()
+        film = denoised_film(loaded, film, paths)
+        timings["denoise"] = time.perf_counter() - t
+    if spec.sky.visibility_km > 0.0:
+        t = time.perf_counter()
+        film = apply_haze(film, loaded, paths, spec.sky.visibility_km)
+        timings["haze"] = time.perf_counter() - t
+    return _to_output_rows(loaded, film)
 
 
 def sense(spec: SceneSpec, radiance: np.ndarray) -> SensorOutput:
@@ -72,11 +127,13 @@ def render_spec(
     t1 = time.perf_counter()
     loaded = load_scene(spec, scene, variant)
     t2 = time.perf_counter()
-    radiance = render_radiance(loaded)
+    radiance = render_radiance(loaded, raw_film=True)
     t3 = time.perf_counter()
+    radiance = finish_film(loaded, radiance, timings)
+    t3b = time.perf_counter()
     out = sense(spec, radiance)
     t4 = time.perf_counter()
-    timings.update(build=t1 - t0, load=t2 - t1, render=t3 - t2, sensor=t4 - t3)
+    timings.update(build=t1 - t0, load=t2 - t1, render=t3 - t2, sensor=t4 - t3b)
     return RenderResult(
         radiance, out.image, out.exposure, out.metered_luminance, loaded.variant, loaded, timings
     )

@@ -22,14 +22,23 @@ from typing import Any
 
 import numpy as np
 
-from scenes.validation import SpecError, bounded, check_fields, choice, from_data, to_data
+from scenes.validation import (
+    SpecError,
+    bounded,
+    check_fields,
+    choice,
+    flag,
+    from_data,
+    identity_data,
+    to_data,
+)
 
 SCHEMA_VERSION = 1
 CONVENTIONS_VERSION = "shoreline-conventions/1"
 
 #: Named random streams; each consumer draws from its own generator so that
 #: adding draws in one place never shifts another (see :func:`SceneSpec.rng`).
-RNG_STREAMS = {"content": 1, "sensor": 2, "water": 3}
+RNG_STREAMS = {"content": 1, "sensor": 2, "water": 3, "clouds": 4}
 
 
 class _Checked:
@@ -61,6 +70,21 @@ class CameraSpec(_Checked):
     heading_deg: float = bounded(0.0, -360.0, 360.0, "clockwise from +Y seen from above")
     x_m: float = bounded(0.0, -1e5, 1e5)
     y_m: float = bounded(0.0, -1e5, 1e5)
+    # Lens distortion, OpenCV's model (scenes.camera): radial k1, k2, k3, tangential p1, p2.
+    k1: float = bounded(0.0, -1.0, 1.0, "radial distortion (OpenCV k1)", added=True)
+    k2: float = bounded(0.0, -1.0, 1.0, "radial distortion (OpenCV k2)", added=True)
+    p1: float = bounded(0.0, -0.1, 0.1, "tangential distortion (OpenCV p1)", added=True)
+    p2: float = bounded(0.0, -0.1, 0.1, "tangential distortion (OpenCV p2)", added=True)
+    k3: float = bounded(0.0, -1.0, 1.0, "radial distortion (OpenCV k3)", added=True)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if any(self.distortion()) and self.pixel_aspect != 1.0:
+            raise SpecError("camera: lens distortion needs square pixels (pixel_aspect = 1)")
+
+    def distortion(self) -> tuple[float, float, float, float, float]:
+        """OpenCV's distortion coefficients ``(k1, k2, p1, p2, k3)``."""
+        return (self.k1, self.k2, self.p1, self.p2, self.k3)
 
 
 @dataclass(frozen=True)
@@ -82,6 +106,21 @@ class SkySpec(_Checked):
     turbidity: float = bounded(3.0, 1.0, 10.0, "atmospheric turbidity")
     ground_albedo: float = bounded(0.3, 0.0, 1.0, "albedo used by the sky model")
     intensity_scale: float = bounded(1.0, 0.0, 100.0, "sunsky sky_scale")
+    cloud_cover: float = bounded(
+        0.0,
+        0.0,
+        1.0,
+        "fraction of the sky under cloud (scenes.clouds): 0 clear sunsky, 1 CIE overcast, "
+        "in between a seeded cloud layer that can hide and soften the sun",
+        added=True,
+    )
+    visibility_km: float = bounded(
+        0.0,
+        0.0,
+        1000.0,
+        "meteorological visibility of haze (Koschmieder, render.haze); 0 = clear air, no haze",
+        added=True,
+    )
 
 
 @dataclass(frozen=True)
@@ -174,6 +213,15 @@ class RenderSpec(_Checked):
         "Mitsuba shapegroup instancing for tree groups; auto = only when the flattened "
         "meshes would exceed 3 M triangles (flat meshes render ~4x faster with llvm here)",
     )
+    denoise: bool = flag(
+        False,
+        "Open Image Denoise on the linear radiance, guided by albedo and normal images "
+        "(render.denoise); off by default until the quality defaults are recalibrated",
+        added=True,
+    )
+    guide_strata: int = bounded(
+        2, 1, 8, "sub-pixel strata per axis of the denoiser's guide images", added=True
+    )
 
 
 @dataclass(frozen=True)
@@ -240,7 +288,8 @@ class SceneSpec(_Checked):
     # -- derived quantities -------------------------------------------
     def content_hash(self) -> str:
         """SHA-256 (hex, 16 chars) of the canonical JSON of the spec."""
-        canon = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        # Fields added later leave the identity of older specs unchanged (ADDED).
+        canon = json.dumps(identity_data(self), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
     def render_seed(self) -> int:
