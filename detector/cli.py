@@ -5,17 +5,24 @@ Output: with ``--json OUT``, one JSON object per image (``image``, ``width``, ``
 ``model``, ``params``, ``elapsed_s``); a single image gives one object, several give a
 JSON list in the order given. ``--json -`` writes to stdout. Without ``--json`` one
 summary line per image is printed. Files are written atomically (temporary file,
-then ``os.replace``). All images are read and checked before any detection runs, so
-a bad input leaves no partial output.
+then ``os.replace``) with the mode the umask gives; only regular files are
+replaced (a device, FIFO, symbolic link or an input image at an output path is
+refused). Every input is checked (exists, a regular file, size, PNG header)
+before any detection runs; images are then decoded one at a time, so memory
+does not grow with their number. The JSON is written after the last image.
 
-Errors (unreadable file, not 8-bit RGB, unknown method or parameter) print one line
-``detect-waterline: error: ...`` on stderr and exit with status 2.
+Limits (:mod:`detector.limits`): at most 2048 x 2048 pixels and 256 MiB per file.
+
+Errors (unreadable file, not 8-bit RGB, too large, unknown method or parameter)
+print one line ``detect-waterline: error: ...`` on stderr and exit with status 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import stat
 import sys
 from pathlib import Path
 from typing import Any, NoReturn
@@ -25,17 +32,21 @@ import numpy as np
 
 from . import available_methods, get_detector
 from .base import MIN_SIZE
+from .limits import MAX_IMAGE_BYTES, MAX_IMAGE_PIXELS, ImageLimitError, check_image_file
+from .limits import check_pixels
 from .overlay import encode_png, label_for, overlay, write_atomic
 
 PROG = "detect-waterline"
 
-EXAMPLES = """\
+EXAMPLES = f"""\
 examples:
   detect-waterline frame.png
   detect-waterline frame.png --method line-global --json out.json
   detect-waterline data/*/image.png --method curve --overlay overlays/ --json -
   detect-waterline frame.png --param eps1=0.3 --param "L0=[0, 150]"
   detect-waterline --list-methods
+
+limits: at most {MAX_IMAGE_PIXELS} pixels (2048x2048) and {MAX_IMAGE_BYTES >> 20} MiB per image.
 """
 
 
@@ -87,9 +98,13 @@ def parse_params(items: list[str]) -> dict[str, Any]:
 
 def read_rgb(path: str) -> np.ndarray:
     """Read an 8-bit RGB image file as ``(H, W, 3)`` uint8 RGB; ``UsageError`` otherwise."""
-    if not Path(path).is_file():
-        raise UsageError(f"cannot read {path!r}: no such file")
-    img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+    try:
+        check_image_file(path)
+        img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
+    except ImageLimitError as err:
+        raise UsageError(str(err)) from None
+    except cv2.error:
+        raise UsageError(f"cannot read {path!r}: OpenCV refused to decode it") from None
     if img is None:
         raise UsageError(f"cannot read {path!r}: not an image OpenCV can decode")
     if img.dtype != np.uint8:
@@ -100,19 +115,71 @@ def read_rgb(path: str) -> np.ndarray:
     h, w = img.shape[:2]
     if h < MIN_SIZE or w < MIN_SIZE:
         raise UsageError(f"{path!r} is {w}x{h}; detectors need at least {MIN_SIZE}x{MIN_SIZE}")
+    try:
+        check_pixels(w, h, repr(path))
+    except ImageLimitError as err:
+        raise UsageError(str(err)) from None
     return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
 
 
 def overlay_names(paths: list[str], method: str) -> list[str]:
-    """Overlay file names, ``<stem>.<method>.png``, made unique with ``-<n>`` when stems repeat."""
+    """Overlay file names ``<stem>.<method>.png``, unique: ``-<n>`` is added on any clash.
+
+    Examples
+    --------
+    >>> overlay_names(["d1/a.png", "d2/a.png", "a-1.png"], "curve")
+    ['a.curve.png', 'a-1.curve.png', 'a-1-1.curve.png']
+    """
     names: list[str] = []
-    seen: dict[str, int] = {}
+    taken: set[str] = set()
     for path in paths:
         stem = Path(path).stem
-        n = seen.get(stem, 0)
-        seen[stem] = n + 1
-        names.append(f"{stem}{'' if n == 0 else f'-{n}'}.{method}.png")
+        name, n = f"{stem}.{method}.png", 0
+        while name in taken:
+            n += 1
+            name = f"{stem}-{n}.{method}.png"
+        taken.add(name)
+        names.append(name)
     return names
+
+
+def check_output_file(path: str | os.PathLike, inputs: list[str], what: str) -> None:
+    """Refuse to replace anything but a regular file that is not one of the inputs."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return
+    except OSError as err:
+        raise UsageError(f"{what} {str(path)!r}: {err.strerror}") from None
+    if stat.S_ISLNK(st.st_mode):
+        raise UsageError(f"{what} {str(path)!r} is a symbolic link; refusing to replace it")
+    if not stat.S_ISREG(st.st_mode):
+        raise UsageError(
+            f"{what} {str(path)!r} exists and is not a regular file; refusing to replace it"
+        )
+    for image in inputs:
+        try:
+            same = os.path.samefile(path, image)
+        except OSError:
+            continue
+        if same:
+            raise UsageError(f"{what} {str(path)!r} is the input image {image!r}")
+
+
+def check_params(spec: Any, params: dict[str, Any]) -> None:
+    """Build the parameters once, naming the offending ``--param`` key in any error."""
+    try:
+        spec.make_params(**params)
+        return
+    except (ValueError, TypeError) as exc:
+        message = str(exc)
+    defaults = spec.make_params()
+    for key, value in params.items():
+        default = getattr(defaults, key, None)
+        numeric = isinstance(default, (int, float)) and not isinstance(default, bool)
+        if numeric and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise UsageError(f"--param {key}: expected a number, got {value!r}")
+    raise UsageError(f"--param {', '.join(params)}: {message}")
 
 
 def run(argv: list[str] | None = None) -> int:
@@ -127,18 +194,27 @@ def run(argv: list[str] | None = None) -> int:
     try:
         spec = get_detector(args.method)
         params = parse_params(args.param)
-        spec.make_params(**params)
     except (ValueError, TypeError) as exc:
         raise UsageError(str(exc)) from None
-    images = [read_rgb(path) for path in args.images]
+    check_params(spec, params)
+    for path in args.images:
+        try:
+            check_image_file(path)
+        except ImageLimitError as err:
+            raise UsageError(str(err)) from None
+    if args.json and args.json != "-":
+        check_output_file(args.json, args.images, "--json")
+    names = overlay_names(args.images, args.method)
     if args.overlay:
         out_dir = Path(args.overlay)
         if out_dir.exists() and not out_dir.is_dir():
             raise UsageError(f"--overlay {args.overlay!r} is not a directory")
+        for name in names:
+            check_output_file(out_dir / name, args.images, "--overlay file")
         out_dir.mkdir(parents=True, exist_ok=True)
     records = []
-    names = overlay_names(args.images, args.method)
-    for path, image, name in zip(args.images, images, names, strict=True):
+    for path, name in zip(args.images, names, strict=True):
+        image = read_rgb(path)  # one image in memory at a time
         wl = spec(image, **params)
         h, w = image.shape[:2]
         records.append({"image": path, "width": w, "height": h, **wl.to_json_dict()})
@@ -150,12 +226,14 @@ def run(argv: list[str] | None = None) -> int:
             finite = wl.y[np.isfinite(wl.y)]
             where = f"mean row {finite.mean():.2f}" if finite.size else wl.reason
             print(f"{path}: {args.method} {wl.status} ({where}) {1e3 * wl.elapsed_s:.1f} ms")
+        del image
     if args.json:
         payload = records[0] if len(records) == 1 else records
         text = json.dumps(payload, allow_nan=False) + "\n"
         if args.json == "-":
             sys.stdout.write(text)
         else:
+            check_output_file(args.json, args.images, "--json")  # again: detection took time
             write_atomic(args.json, text.encode())
     return 0
 
@@ -167,8 +245,12 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # stdout closed by its reader (``| head``): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"{PROG}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

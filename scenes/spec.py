@@ -22,7 +22,16 @@ from typing import Any
 
 import numpy as np
 
-from scenes.validation import SpecError, bounded, check_fields, choice, from_data, to_data
+from scenes.validation import (
+    SpecError,
+    bounded,
+    check_fields,
+    check_nesting,
+    choice,
+    from_data,
+    parse_json,
+    to_data,
+)
 
 SCHEMA_VERSION = 1
 CONVENTIONS_VERSION = "shoreline-conventions/1"
@@ -227,11 +236,8 @@ class SceneSpec(_Checked):
 
     @classmethod
     def from_json(cls, text: str) -> SceneSpec:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise SpecError(f"spec: not valid JSON ({err})") from None
-        return cls.from_dict(data)
+        """Parse and validate spec JSON (at most 1 MiB, nesting at most 32 deep)."""
+        return cls.from_dict(parse_json(text, "spec"))
 
     def replace(self, **changes: Any) -> SceneSpec:
         """A copy with dotted-path changes, e.g. ``replace(**{"sun.elevation_deg": 5})``."""
@@ -283,6 +289,13 @@ def replace_path(obj: Any, changes: dict[str, Any]) -> Any:
     """
     data = to_data(obj)
     for path, value in changes.items():
+        check_nesting(value, path)
+        content = data.get("content")
+        if path == "content.preset" and isinstance(content, dict) and value != content["preset"]:
+            # Another preset has other parameters: start from its defaults unless
+            # the same call also sets some (``content.params...``).
+            if not any(p.startswith("content.params") for p in changes):
+                content["params"] = {}
         node = data
         keys = path.split(".")
         for k in keys[:-1]:

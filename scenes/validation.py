@@ -11,6 +11,7 @@ reaches the renderer.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import types
 import typing
@@ -21,6 +22,45 @@ T = TypeVar("T")
 
 class SpecError(ValueError):
     """A scene specification is invalid; the message names the field."""
+
+
+#: Largest spec document accepted (characters of JSON); a full spec is ~2 kB.
+MAX_SPEC_CHARS = 1 << 20
+#: Deepest nesting of lists/objects accepted in spec data (a full spec nests 4 deep).
+MAX_NESTING = 32
+
+
+def check_nesting(value: Any, where: str, limit: int = MAX_NESTING) -> None:
+    """Raise :class:`SpecError` if ``value`` nests lists/dicts deeper than ``limit``.
+
+    Iterative, so that hostile input (100000 levels) cannot exhaust the stack.
+    """
+    stack = [(value, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict):
+            children = list(node.values())
+        elif isinstance(node, (list, tuple)):
+            children = list(node)
+        else:
+            continue
+        if depth > limit:
+            raise SpecError(f"{where}: nested deeper than {limit} levels")
+        stack += [(c, depth + 1) for c in children]
+
+
+def parse_json(text: str, where: str, max_chars: int = MAX_SPEC_CHARS) -> Any:
+    """``json.loads`` with a size and a nesting limit; errors are one :class:`SpecError`."""
+    if len(text) > max_chars:
+        raise SpecError(f"{where}: {len(text)} characters is more than the limit of {max_chars}")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise SpecError(f"{where}: not valid JSON ({err})") from None
+    except RecursionError:
+        raise SpecError(f"{where}: nested deeper than {MAX_NESTING} levels") from None
+    check_nesting(data, where)
+    return data
 
 
 def bounded(default: Any, lo: float | None = None, hi: float | None = None, doc: str = "") -> Any:
