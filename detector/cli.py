@@ -32,8 +32,13 @@ import numpy as np
 
 from . import available_methods, get_detector
 from .base import MIN_SIZE
-from .limits import MAX_IMAGE_BYTES, MAX_IMAGE_PIXELS, ImageLimitError, check_image_file
-from .limits import check_pixels
+from .limits import (
+    MAX_IMAGE_BYTES,
+    MAX_IMAGE_PIXELS,
+    ImageLimitError,
+    check_image_file,
+    check_pixels,
+)
 from .overlay import encode_png, label_for, overlay, write_atomic
 
 PROG = "detect-waterline"

@@ -20,13 +20,15 @@ of detectors. In TOML::
 
 from __future__ import annotations
 
+import math
+import re
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from scenes.spec import SceneSpec
-from sweeps.grid import GridError, grid_specs, parse_range
+from sweeps.grid import GridError, grid_specs, parse_range, unique
 
 #: Named water states: dotted WaterSpec overrides.
 WATER_STATES: dict[str, dict[str, Any]] = {
@@ -45,6 +47,26 @@ WATER_STATES: dict[str, dict[str, Any]] = {
 
 GRID_KEYS = ("scenes", "seeds", "sun_elev", "sun_azim", "turbidity", "water", "detectors")
 
+#: A sweep name becomes the folder ``out/<name>``: one safe path component.
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+
+
+def check_name(name: object, what: str = "name") -> str:
+    """A sweep name that is safe as a folder name (no ``/``, no ``..``, <= 64 characters)."""
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        shown = repr(name) if len(repr(name)) <= 40 else repr(name)[:37] + "..."
+        raise GridError(
+            f"{what}: {shown} must be 1-64 letters, digits, '.', '_' or '-', "
+            "starting with a letter or digit"
+        )
+    return name
+
+
+def name_from_stem(stem: str) -> str:
+    """A safe sweep name from a file name (other characters become ``_``)."""
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", stem)[:64].lstrip("._-")
+    return name or "custom"
+
 
 @dataclass(frozen=True)
 class SweepConfig:
@@ -60,6 +82,20 @@ class SweepConfig:
     detectors: tuple[str, ...] = ("all",)
     spec: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+
+    def count(self) -> int:
+        """Samples in the grid (duplicates included), counted without building it."""
+        return math.prod(
+            len(axis)
+            for axis in (
+                self.scenes,
+                self.water,
+                self.seeds,
+                self.turbidity,
+                self.sun_elev,
+                self.sun_azim,
+            )
+        )
 
     def specs(self) -> list[SceneSpec]:
         """Every spec of the grid, in a fixed order (scene slowest)."""
@@ -88,7 +124,7 @@ class SweepConfig:
         return out
 
     def detector_names(self, available: list[str]) -> list[str]:
-        names = list(available) if "all" in self.detectors else list(self.detectors)
+        names = list(available) if "all" in self.detectors else unique(self.detectors)
         unknown = [d for d in names if d not in available]
         if unknown:
             raise GridError(
@@ -140,6 +176,10 @@ def config_from_mapping(
 ) -> SweepConfig:
     """Apply grid entries (as in TOML ``[grid]``) on top of ``base``."""
     cfg = base or SweepConfig()
+    if not isinstance(grid, dict):
+        raise GridError(f"grid: expected a table ([grid]), got {type(grid).__name__}")
+    if spec is not None and not isinstance(spec, dict):
+        raise GridError(f"spec: expected a table ([spec]), got {type(spec).__name__}")
     unknown = sorted(set(grid) - set(GRID_KEYS))
     if unknown:
         raise GridError(f"grid.{unknown[0]}: unknown key (allowed: {', '.join(GRID_KEYS)})")
@@ -157,22 +197,27 @@ def config_from_mapping(
             changes[key] = _axis(grid[key], key, step=5.0 if key != "turbidity" else 1.0)
     if spec:
         changes["spec"] = {**cfg.spec, **spec}
-    if name:
-        changes["name"] = name
+    if name is not None:
+        changes["name"] = check_name(name)
     return replace(cfg, **changes)
 
 
 def load_toml(path: str | Path, base: SweepConfig | None = None) -> SweepConfig:
-    """A SweepConfig from a TOML file with ``[grid]`` and optional ``[spec]`` tables."""
+    """A SweepConfig from a TOML file with ``[grid]`` and optional ``[spec]`` tables.
+
+    The file may hold at most 1 MiB; ``name`` (default: the file's stem, made
+    safe) names the output folder ``out/<name>``.
+    """
+    from sweeps.limits import LimitError, read_text_file
+
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except OSError as err:
-        raise GridError(f"--config: cannot read {path}: {err.strerror}") from None
+        data = tomllib.loads(read_text_file(path, "--config"))
+    except LimitError as err:
+        raise GridError(str(err)) from None
     except tomllib.TOMLDecodeError as err:
         raise GridError(f"--config: {path} is not valid TOML ({err})") from None
     unknown = sorted(set(data) - {"grid", "spec", "name"})
     if unknown:
         raise GridError(f"--config: unknown table {unknown[0]!r} (allowed: grid, spec, name)")
-    return config_from_mapping(
-        data.get("grid", {}), data.get("spec", {}), base, data.get("name", Path(path).stem)
-    )
+    name = data["name"] if "name" in data else name_from_stem(Path(path).stem)
+    return config_from_mapping(data.get("grid", {}), data.get("spec", {}), base, name)

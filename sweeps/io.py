@@ -2,7 +2,10 @@
 
 Every write goes to a temporary file in the target's folder and is moved
 into place with :func:`os.replace`, so a killed run never leaves a
-half-written file under its final name.
+half-written file under its final name. Files get the mode a plain
+``open()`` gives (0666 minus the umask, normally 0644), not the 0600 of
+:func:`tempfile.mkstemp`, so datasets can be shared with other users and
+with Dask workers.
 """
 
 from __future__ import annotations
@@ -16,6 +19,13 @@ from typing import Any
 import cv2
 import numpy as np
 
+from detector.overlay import current_umask
+
+
+def file_mode() -> int:
+    """Mode of new files: 0666 minus the process umask."""
+    return 0o666 & ~current_umask()
+
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (same-folder temp file + rename)."""
@@ -23,6 +33,7 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, file_mode())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -82,6 +93,7 @@ def write_exr(path: str | os.PathLike, array: np.ndarray) -> None:
     os.close(fd)
     try:
         mi.Bitmap(arr).write(tmp)
+        os.chmod(tmp, file_mode())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

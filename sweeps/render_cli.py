@@ -12,11 +12,12 @@ from typing import Any, NoReturn
 
 from scenes.presets import get_preset, preset_names
 from scenes.spec import SceneSpec
-from scenes.validation import SpecError
-from sweeps import cli_errors
+from scenes.validation import MAX_NESTING, SpecError
+from sweeps import cli_errors, limits
 from sweeps.cli_errors import OneLineParser
-from sweeps.dataset import DatasetBusyError, DatasetWriter, sample_id
+from sweeps.dataset import DatasetError, DatasetWriter, sample_id
 from sweeps.grid import GridError, grid_specs, parse_range
+from sweeps.limits import LimitError
 
 PROG = "render-scenes"
 
@@ -29,9 +30,13 @@ examples:
   render-scenes --spec my_spec.json --sun-elev 5..15:2.5 --spp 16 --variant scalar_rgb
   render-scenes --sun-elev 5..60 --dry-run           # list the samples, render nothing
 
-ranges: A (one value), A..B (step 5; step 1 for --seed), A..B:STEP, and comma lists.
-A rerun with the same arguments resumes: completed samples are skipped.
-"""
+ranges: A (one value), A..B (step 5; step 1 for --seed), A..B:STEP, and comma lists;
+negative values work with or without "=" (--sun-elev -5..0). Repeated values are
+rendered once. With --spec, only the flags given replace the spec's values, so
+"render-scenes --spec SAMPLE/spec.json" reproduces that sample byte for byte.
+A rerun with the same arguments resumes: completed samples are skipped after
+their files are checked; damaged or incomplete ones are redone.
+""" + limits.limits_help() + "\n"
 
 
 def fail(message: str) -> NoReturn:
@@ -49,23 +54,36 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
-        "--scene", default="lake", help=f"preset: {', '.join(preset_names())} (default: lake)"
+        "--scene",
+        default=None,
+        help=f"preset: {', '.join(preset_names())} (default: the spec's; lake without --spec)",
     )
-    p.add_argument("--seed", default="0", help="seed or range of seeds (default: 0)")
+    p.add_argument(
+        "--seed",
+        default=None,
+        help="seed or range of seeds (default: the spec's; 0 without --spec)",
+    )
     p.add_argument(
         "--sun-elev",
-        default="30",
+        default=None,
         metavar="RANGE",
-        help="sun elevation(s) in degrees above the horizon, -5..90 (default: 30)",
+        help="sun elevation(s) in degrees above the horizon, -5..90 "
+        "(default: the spec's; 30 without --spec)",
     )
     p.add_argument(
         "--sun-azim",
         default=None,
         metavar="RANGE",
         help="sun azimuth(s) from the camera heading, clockwise; 0 = backlight, "
-        "180 = behind the camera (default: the spec's, 40)",
+        "180 = behind the camera (default: the spec's; 40 without --spec)",
     )
-    p.add_argument("--spp", type=int, default=None, help="samples per pixel (default: 32)")
+    p.add_argument(
+        "--spp",
+        type=int,
+        default=None,
+        help=f"samples per pixel, 1..{limits.MAX_SPP} "
+        "(default: the spec's render.spp; 32 without --spec)",
+    )
     p.add_argument(
         "--variant",
         default=None,
@@ -73,7 +91,13 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: $SHORELINE_VARIANT or auto)",
     )
     p.add_argument("--out", default="out/dataset", help="dataset folder (default: out/dataset)")
-    p.add_argument("--spec", default=None, metavar="FILE", help="base SceneSpec JSON")
+    p.add_argument(
+        "--spec",
+        default=None,
+        metavar="FILE",
+        help=f"base SceneSpec JSON, e.g. a sample's spec.json (at most "
+        f"{limits.MAX_TEXT_BYTES >> 10} KiB, nesting <= {MAX_NESTING})",
+    )
     p.add_argument(
         "--no-groundtruth",
         action="store_true",
@@ -84,7 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=64,
         metavar="N",
-        help="sun-disk shadow rays per pixel for the shadow truth (default: 64)",
+        help=f"sun-disk shadow rays per pixel for the shadow truth, 1..{limits.MAX_SUN_SAMPLES} "
+        "(default: 64)",
     )
     p.add_argument(
         "--set",
@@ -99,6 +124,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="re-render samples that are already complete (default: resume)",
     )
     p.add_argument("--dry-run", action="store_true", help="list the samples and exit")
+    p.add_argument(
+        "--yes",
+        action="store_true",
+        help=f"allow a grid of more than {limits.MAX_GRID_SAMPLES} samples",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--list-scenes", action="store_true", help="list the presets and exit")
     return p
@@ -109,28 +139,29 @@ def parse_set(items: list[str]) -> dict[str, Any]:
     out = {}
     for item in items:
         key, sep, raw = item.partition("=")
-        if not sep or not key:
-            fail(f"--set expects FIELD=VALUE, got {item!r}")
+        if not sep or not key.strip():
+            fail(f"--set expects FIELD=VALUE, got {item[:60]!r}")
         try:
             out[key.strip()] = json.loads(raw)
         except json.JSONDecodeError:
             out[key.strip()] = raw
+        except RecursionError:
+            fail(f"--set {key.strip()[:60]}: nested deeper than {MAX_NESTING} levels")
     return out
 
 
 def base_spec(args: argparse.Namespace) -> SceneSpec:
+    """The spec file (or the default spec) with only the flags actually given applied."""
     if args.spec:
-        try:
-            text = Path(args.spec).read_text(encoding="utf-8")
-        except OSError as err:
-            fail(f"--spec: cannot read {args.spec}: {err.strerror}")
-        spec = SceneSpec.from_json(text)
+        spec = SceneSpec.from_json(limits.read_text_file(args.spec, "--spec"))
     else:
         spec = SceneSpec()
     changes: dict[str, Any] = {}
-    if args.scene != spec.content.preset or not args.spec:
+    if args.scene is not None:
         if args.scene not in preset_names():
-            fail(f"--scene: unknown preset {args.scene!r} (known: {', '.join(preset_names())})")
+            fail(
+                f"--scene: unknown preset {args.scene[:40]!r} (known: {', '.join(preset_names())})"
+            )
         if args.scene != spec.content.preset:
             changes["content"] = {"preset": args.scene, "params": {}}
     if args.spp is not None:
@@ -140,28 +171,34 @@ def base_spec(args: argparse.Namespace) -> SceneSpec:
     return spec.replace(**overrides) if overrides else spec
 
 
-def make_specs(args: argparse.Namespace) -> list[SceneSpec]:
+def make_specs(args: argparse.Namespace) -> tuple[list[SceneSpec], int]:
+    """The distinct specs of the grid, and how many duplicates were dropped."""
     base = base_spec(args)
-    axes: dict[str, list] = {
-        "seed": parse_range(args.seed, "--seed", default_step=1, integer=True),
-        "sun.elevation_deg": parse_range(args.sun_elev, "--sun-elev"),
-    }
+    axes: dict[str, list] = {}
+    if args.seed is not None:
+        axes["seed"] = parse_range(args.seed, "--seed", default_step=1, integer=True)
+    if args.sun_elev is not None:
+        axes["sun.elevation_deg"] = parse_range(args.sun_elev, "--sun-elev")
     if args.sun_azim is not None:
         axes["sun.azimuth_deg"] = parse_range(args.sun_azim, "--sun-azim")
-    return grid_specs(base, axes)
+    limits.check_grid_size(limits.grid_count([len(v) for v in axes.values()]), args.yes)
+    specs = grid_specs(base, axes) if axes else [base]
+    distinct = list({sample_id(s): s for s in specs}.values())
+    limits.check_specs(distinct)
+    return distinct, len(specs) - len(distinct)
 
 
 def run(args: argparse.Namespace) -> int:
     from render.backend import BackendError, mitsuba
     from sweeps.sample import produce_rendered
 
-    specs = make_specs(args)
-    if not 1 <= args.sun_samples <= 4096:
-        fail(f"--sun-samples: {args.sun_samples} is outside [1, 4096]")
+    limits.check_run_options(spp=args.spp, sun_samples=args.sun_samples)
+    specs, duplicates = make_specs(args)
     if args.dry_run:
         for spec in specs:
             print(sample_id(spec))
-        print(f"{len(specs)} samples", file=sys.stderr)
+        dropped = f" ({duplicates} duplicates dropped)" if duplicates else ""
+        print(f"{len(specs)} samples{dropped}", file=sys.stderr)
         return 0
     try:
         variant = mitsuba(args.variant).variant()
@@ -170,7 +207,8 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     out = Path(args.out)
-    with DatasetWriter(out, overwrite=args.overwrite) as writer:
+    need_truth = not args.no_groundtruth
+    with DatasetWriter(out, overwrite=args.overwrite, need_truth=need_truth) as writer:
         todo = writer.pending(specs)
         skipped = len(specs) - len(todo)
         print(
@@ -178,6 +216,12 @@ def run(args: argparse.Namespace) -> int:
             f"[{variant}, {specs[0].render.spp} spp]",
             file=sys.stderr,
         )
+        if writer.redone:
+            print(
+                f"{PROG}: redoing {len(writer.redone)} damaged or incomplete samples: "
+                + "; ".join(f"{k} ({v})" for k, v in list(writer.redone.items())[:5]),
+                file=sys.stderr,
+            )
         t0 = time.perf_counter()
         bar = tqdm(
             todo, unit="sample", disable=args.quiet or not todo, file=sys.stderr, dynamic_ncols=True
@@ -210,12 +254,15 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         return run(args)
-    except (SpecError, GridError, DatasetBusyError) as err:
+    except (SpecError, GridError, DatasetError, LimitError) as err:
         fail(str(err))
+    except BrokenPipeError:  # stdout closed by its reader (``--dry-run | head -1``)
+        return cli_errors.stdout_closed()
+    except OSError as err:
+        fail(f"cannot write {err.filename or args.out}: {err.strerror or err}")
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
-
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -10,15 +10,21 @@ Layout of a sweep folder::
       summary.csv        grouped means with counts
       report.html        self-contained report
 
-Samples already rendered with the same spec (content hash) are reused;
-samples whose results already cover the requested detectors are skipped, so
-a killed sweep resumes where it stopped. Two sweeps writing into the same
-folder are refused (a lock).
+Samples already rendered with the same spec (content hash) are reused once
+their files check out (a damaged or truth-less sample is rendered again, see
+:func:`sweeps.dataset.sample_damage`); samples whose results already cover
+the requested detectors are skipped, so a killed sweep resumes where it
+stopped. ``overwrite`` redoes everything. Two sweeps writing into the same
+folder are refused (a lock). ``results.csv`` and ``sweep.json`` are written
+for the work done even when the sweep stops early (interrupt, dead worker,
+error). ``sweep.json`` stores ``samples_dir`` relative to the sweep folder,
+so a moved or copied sweep folder reads its own samples.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import sys
 import time
 from collections import defaultdict
@@ -110,6 +116,7 @@ def run_sweep(
     sun_samples: int = 64,
     progress: bool = True,
     available: list[str] | None = None,
+    overwrite: bool = False,
     log=print,
 ) -> SweepOutcome:
     """Run ``config`` into ``out_dir`` (see the module docstring)."""
@@ -125,10 +132,13 @@ def run_sweep(
     by_id = {sample_id(s): s for s in specs}
     fingerprint = detector_fingerprint()
     t_start = time.perf_counter()
-    with DatasetLock(out_dir), DatasetWriter(samples_dir) as writer:
+    with (
+        DatasetLock(out_dir),
+        DatasetWriter(samples_dir, overwrite=overwrite, need_truth=True) as writer,
+    ):
         tasks, skipped = [], 0
         for sid, spec in by_id.items():
-            record = load_sample_result(out_dir, sid)
+            record = None if overwrite else load_sample_result(out_dir, sid)
             need_render = not writer.is_done(spec)
             if not need_render and _covered(record, spec, detectors, fingerprint):
                 skipped += 1
@@ -149,6 +159,12 @@ def run_sweep(
             f"{config.name}: {len(by_id)} samples x {len(detectors)} detectors; {skipped} done, "
             f"{n_render} to render, {len(tasks)} to detect [{executor.describe()}]"
         )
+        if writer.redone:
+            log(
+                f"redoing {len(writer.redone)} damaged or incomplete samples: "
+                + "; ".join(f"{k} ({v})" for k, v in list(writer.redone.items())[:5])
+                + ("; ..." if len(writer.redone) > 5 else "")
+            )
         outcome = SweepOutcome(len(by_id), 0, 0, skipped)
         stage: dict[str, float] = defaultdict(float)
         bar = _progress(len(tasks), progress)
@@ -182,35 +198,57 @@ def run_sweep(
             )
             outcome.n_detected += 1
 
+        stopped: BaseException | None = None
         try:
             if executor.scheduler or executor.dask_local:
                 run_dask(tasks, on_result, executor.scheduler, executor.dask_local)
             else:
                 run_local(tasks, executor.workers, executor.recycle_every, on_result)
+        except BaseException as err:
+            stopped = err
+            raise
         finally:
             bar.close()
-        outcome.rows = write_tables(out_dir, list(by_id))
-        outcome.wall_s = time.perf_counter() - t_start
-        outcome.stage_s = dict(stage)
-        atomic_write_json(
-            out_dir / "sweep.json",
-            {
-                "config": {
-                    k: list(v) if isinstance(v, tuple) else v for k, v in asdict(config).items()
-                },
-                "detectors": detectors,
-                "samples_dir": str(samples_dir),
-                "executor": executor.describe(),
-                "n_samples": len(by_id),
-                "n_rendered": outcome.n_rendered,
-                "n_detected": outcome.n_detected,
-                "n_errors": len(outcome.errors),
-                "wall_s": round(outcome.wall_s, 2),
-                "stage_s": {k: round(v, 2) for k, v in stage.items()},
-                "finished_unix": round(time.time(), 1),
-            },
-        )
+            try:  # the tables of the work done, also when the sweep stops early
+                outcome.rows = write_tables(out_dir, list(by_id))
+                outcome.wall_s = time.perf_counter() - t_start
+                outcome.stage_s = dict(stage)
+                _write_meta(out_dir, config, detectors, samples_dir, executor, outcome, stopped)
+            except OSError:
+                if stopped is None:
+                    raise
     return outcome
+
+
+def _write_meta(
+    out_dir: Path,
+    config: SweepConfig,
+    detectors: list[str],
+    samples_dir: Path,
+    executor: ExecutorOptions,
+    outcome: SweepOutcome,
+    stopped: BaseException | None,
+) -> None:
+    atomic_write_json(
+        out_dir / "sweep.json",
+        {
+            "config": {
+                k: list(v) if isinstance(v, tuple) else v for k, v in asdict(config).items()
+            },
+            "detectors": detectors,
+            # relative: a moved or copied sweep folder still finds its own samples
+            "samples_dir": os.path.relpath(samples_dir.resolve(), out_dir.resolve()),
+            "executor": executor.describe(),
+            "n_samples": outcome.n_samples,
+            "n_rendered": outcome.n_rendered,
+            "n_detected": outcome.n_detected,
+            "n_errors": len(outcome.errors),
+            "stopped_early": None if stopped is None else type(stopped).__name__,
+            "wall_s": round(outcome.wall_s, 2),
+            "stage_s": {k: round(v, 2) for k, v in outcome.stage_s.items()},
+            "finished_unix": round(time.time(), 1),
+        },
+    )
 
 
 class _NoBar:
