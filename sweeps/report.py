@@ -239,7 +239,7 @@ def build_report(sweep_dir: str | Path) -> Path:
     """Write ``report.html`` of a sweep folder and return its path."""
     sweep_dir = Path(sweep_dir)
     meta = json.loads((sweep_dir / "sweep.json").read_text(encoding="utf-8"))
-    samples_dir = Path(meta["samples_dir"])
+    samples_dir = sweep_dir / meta["samples_dir"]  # relative to the sweep folder
     rows = read_results_csv(sweep_dir / "results.csv")
     cfg = meta["config"]
     parts = [

@@ -251,6 +251,45 @@ def _write_meta(
     )
 
 
+class SweepFolderError(ValueError):
+    """A sweep folder's ``sweep.json`` is missing or damaged."""
+
+
+#: Keys of sweep.json that the report reads, and their JSON types.
+_META_TYPES = {
+    "config": dict,
+    "detectors": list,
+    "samples_dir": str,
+    "executor": str,
+    "n_samples": int,
+    "wall_s": (int, float),
+    "stage_s": dict,
+}
+
+
+def load_sweep_meta(sweep_dir: Path) -> dict[str, Any]:
+    """``sweep.json`` of a sweep folder, checked; :class:`SweepFolderError` names the problem."""
+    import json
+
+    from sweeps.limits import MAX_SWEEP_JSON_BYTES, LimitError, read_text_file
+
+    path = Path(sweep_dir) / "sweep.json"
+    try:
+        meta = json.loads(read_text_file(path, "sweep.json", MAX_SWEEP_JSON_BYTES))
+    except LimitError as err:
+        raise SweepFolderError(str(err)) from None
+    except (json.JSONDecodeError, RecursionError):
+        raise SweepFolderError(f"{path} is damaged (not valid JSON)") from None
+    if not isinstance(meta, dict):
+        raise SweepFolderError(f"{path} is damaged (not a JSON object)")
+    for key, kind in _META_TYPES.items():
+        if not isinstance(meta.get(key), kind):
+            raise SweepFolderError(f"{path} is damaged ({key!r} missing or of the wrong type)")
+    if not isinstance(meta["config"].get("name"), str):
+        raise SweepFolderError(f"{path} is damaged (config.name missing)")
+    return meta
+
+
 class _NoBar:
     def update(self, n: int) -> None: ...
     def close(self) -> None: ...

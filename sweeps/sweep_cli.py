@@ -9,10 +9,10 @@ from pathlib import Path
 from typing import NoReturn
 
 from scenes.validation import SpecError
-from sweeps import cli_errors
+from sweeps import cli_errors, limits
 from sweeps.cli_errors import OneLineParser
 from sweeps.config import WATER_STATES, SweepConfig, config_from_mapping, load_toml
-from sweeps.dataset import DatasetBusyError
+from sweeps.dataset import DatasetError
 from sweeps.grid import GridError
 from sweeps.render_cli import parse_set
 from sweeps.suites import SUITES, get_suite
@@ -31,8 +31,10 @@ examples:
                   --water calm,wavy --detectors wei2018,line-global
   waterline-report out/demo                         # rebuild the report of a sweep folder
 
-A rerun of the same command resumes: rendered samples and finished detections are reused.
-"""
+A rerun of the same command resumes: rendered samples (after their files are checked)
+and finished detections are reused; damaged, truth-less or failed samples are redone.
+--overwrite redoes everything. Repeated values and detectors are used once.
+""" + limits.limits_help() + "\n"
 
 
 def fail(message: str, prog: str = PROG) -> NoReturn:
@@ -67,11 +69,23 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FIELD=VALUE",
         help="base spec override by dotted path, repeatable",
     )
-    g.add_argument("--spp", type=int, help="samples per pixel of the renders")
+    g.add_argument(
+        "--spp",
+        type=int,
+        help=f"samples per pixel of the renders, 1..{limits.MAX_SPP} "
+        "(default: the suite's, 32 unless its [spec] sets render.spp)",
+    )
     e = p.add_argument_group("execution")
-    e.add_argument("--out", help="sweep folder (default: out/<suite>)")
+    e.add_argument(
+        "--out", help="sweep folder (default: out/<suite>; with --config, out/<TOML name>)"
+    )
     e.add_argument("--samples", help="dataset folder to reuse across sweeps (default: OUT/samples)")
-    e.add_argument("--workers", type=int, default=1, help="local worker processes (default: 1)")
+    e.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help=f"local worker processes, 1..{limits.max_workers()} (default: 1)",
+    )
     e.add_argument(
         "--recycle-every",
         type=int,
@@ -79,16 +93,46 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="restart each local worker after N samples (default: 20)",
     )
-    e.add_argument("--dask-local", type=int, metavar="N", help="run on a Dask LocalCluster of N")
+    e.add_argument(
+        "--dask-local",
+        type=int,
+        metavar="N",
+        help=f"run on a Dask LocalCluster of N workers, 1..{limits.max_workers()}",
+    )
     e.add_argument(
         "--scheduler",
         metavar="ADDR",
         help="join a running Dask cluster "
         "(tcp://HOST:PORT); OUT must be on a filesystem all workers see",
     )
-    e.add_argument("--variant", help="Mitsuba variant (default: auto)")
-    e.add_argument("--sun-samples", type=int, default=64, help="shadow rays per pixel")
-    e.add_argument("--reference-spp", type=int, help="with --suite quality: reference spp")
+    e.add_argument(
+        "--variant",
+        help="Mitsuba variant: auto, cuda_ad_rgb, llvm_ad_rgb, scalar_rgb "
+        "(default: $SHORELINE_VARIANT or auto)",
+    )
+    e.add_argument(
+        "--sun-samples",
+        type=int,
+        default=64,
+        help=f"sun-disk shadow rays per pixel of the shadow truth, 1..{limits.MAX_SUN_SAMPLES} "
+        "(default: 64)",
+    )
+    e.add_argument(
+        "--reference-spp",
+        type=int,
+        help=f"with --suite quality: spp of the reference renders, 1..{limits.MAX_SPP} "
+        "(default: 256)",
+    )
+    e.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="render and detect every sample again (default: resume)",
+    )
+    e.add_argument(
+        "--yes",
+        action="store_true",
+        help=f"allow a grid of more than {limits.MAX_GRID_SAMPLES} samples",
+    )
     e.add_argument("--no-report", action="store_true", help="skip report.html")
     e.add_argument("--dry-run", action="store_true", help="list the samples and exit")
     e.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -122,10 +166,15 @@ def make_config(args: argparse.Namespace) -> SweepConfig:
 
 
 def check_args(args: argparse.Namespace) -> None:
-    for name in ("workers", "recycle_every", "dask_local", "sun_samples", "reference_spp"):
-        v = getattr(args, name)
-        if v is not None and v < 1:
-            fail(f"--{name.replace('_', '-')}: must be >= 1, got {v}")
+    """The limits shared with render-scenes (:mod:`sweeps.limits`), before any work."""
+    limits.check_run_options(
+        spp=args.spp,
+        sun_samples=args.sun_samples,
+        reference_spp=args.reference_spp,
+        workers=args.workers,
+        dask_local=args.dask_local,
+        recycle_every=args.recycle_every,
+    )
     if args.scheduler and args.dask_local:
         fail("--scheduler and --dask-local exclude each other")
     if args.reference_spp and args.suite != "quality":
@@ -134,20 +183,26 @@ def check_args(args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from render.backend import BackendError, mitsuba
+    from sweeps.dataset import sample_id
     from sweeps.sweep import ExecutorOptions, run_sweep
 
     check_args(args)
     cfg = make_config(args)
-    specs = cfg.specs()
+    limits.check_grid_size(cfg.count(), args.yes)
+    all_specs = cfg.specs()
+    specs = list({sample_id(s): s for s in all_specs}.values())
+    limits.check_specs(specs)
+    if args.reference_spp:
+        limits.check_specs([s.replace(**{"render.spp": args.reference_spp}) for s in specs[:1]])
     from detector import available_methods
 
     detectors = cfg.detector_names(available_methods())
     if args.dry_run:
-        from sweeps.dataset import sample_id
-
         for s in specs:
             print(sample_id(s))
-        print(f"{len(specs)} samples x {len(detectors)} detectors", file=sys.stderr)
+        dropped = len(all_specs) - len(specs)
+        note = f" ({dropped} duplicates dropped)" if dropped else ""
+        print(f"{len(specs)} samples x {len(detectors)} detectors{note}", file=sys.stderr)
         return 0
     try:
         variant = mitsuba(args.variant).variant()
@@ -160,6 +215,7 @@ def run(args: argparse.Namespace) -> int:
         variant=variant,
         sun_samples=args.sun_samples,
         progress=not args.quiet,
+        overwrite=args.overwrite,
         log=lambda *a, **k: print(f"{PROG}:", *a, file=sys.stderr),
     )
     if args.suite == "quality":
@@ -208,26 +264,54 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return run(args)
-    except (SpecError, GridError, DatasetBusyError, ValueError, RuntimeError) as err:
+    except (SpecError, GridError, DatasetError, ValueError, RuntimeError) as err:
         fail(str(err))
+    except BrokenPipeError:  # stdout closed by its reader (``--dry-run | head -1``)
+        return cli_errors.stdout_closed()
+    except OSError as err:
+        where = err.filename or args.out or "the sweep folder"
+        fail(f"cannot write {where}: {err.strerror or err}")
     except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; rerun the same command to resume", file=sys.stderr)
+        print(
+            f"{PROG}: interrupted; results.csv has what was done, rerun the same command to resume",
+            file=sys.stderr,
+        )
         return 130
 
 
 def report_main(argv: list[str] | None = None) -> int:
     """``waterline-report RESULTS_DIR``: rebuild report.html from a sweep folder."""
-    p = OneLineParser(prog="waterline-report", description="Rebuild report.html of a sweep folder.")
+    prog = "waterline-report"
+    p = OneLineParser(
+        prog=prog,
+        description="Rebuild report.html of a sweep folder (it may have been moved or copied).",
+        epilog="example:\n  waterline-report out/demo",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("sweep_dir", help="folder written by waterline-sweep")
     args = p.parse_args(argv)
     folder = Path(args.sweep_dir)
-    if not (folder / "sweep.json").exists() or not (folder / "results.csv").exists():
-        fail(f"{folder} is not a sweep folder (no sweep.json/results.csv)", "waterline-report")
+    if not (folder / "sweep.json").is_file() or not (folder / "results.csv").is_file():
+        fail(f"{folder} is not a sweep folder (no sweep.json/results.csv)", prog)
     from sweeps.report import build_report
+    from sweeps.results import RESULT_COLS
+    from sweeps.sweep import SweepFolderError, load_sweep_meta
 
-    print(build_report(folder))
+    try:
+        load_sweep_meta(folder)
+        with open(folder / "results.csv", encoding="utf-8", newline="") as fh:
+            header = fh.readline().strip().split(",")
+        missing = [c for c in RESULT_COLS if c not in header]
+        if missing:
+            fail(f"{folder / 'results.csv'} is damaged (no column {missing[0]!r})", prog)
+        print(build_report(folder))
+    except SweepFolderError as err:
+        fail(str(err), prog)
+    except (ValueError, KeyError, TypeError, IndexError) as err:  # damaged rows or records
+        fail(f"{folder} is damaged ({type(err).__name__}: {err})", prog)
+    except OSError as err:
+        fail(cli_errors.os_error_message(err), prog)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())
