@@ -8,8 +8,9 @@ summary line per image is printed. Files are written atomically (temporary file,
 then ``os.replace``) with the mode the umask gives; only regular files are
 replaced (a device, FIFO, symbolic link or an input image at an output path is
 refused). Every input is checked (exists, a regular file, size, PNG header)
-before any detection runs; images are then decoded one at a time, so memory
-does not grow with their number. The JSON is written after the last image.
+and decoded once, one at a time, before any detection runs, so a bad input
+leaves no partial output; detection then decodes them again one at a time,
+so memory does not grow with their number. The JSON is written last.
 
 Limits (:mod:`detector.limits`): at most 2048 x 2048 pixels and 256 MiB per file.
 
@@ -207,6 +208,8 @@ def run(argv: list[str] | None = None) -> int:
             check_image_file(path)
         except ImageLimitError as err:
             raise UsageError(str(err)) from None
+    for path in args.images:  # decode each once, keep none: a bad one stops all
+        read_rgb(path)
     if args.json and args.json != "-":
         check_output_file(args.json, args.images, "--json")
     names = overlay_names(args.images, args.method)

@@ -190,7 +190,7 @@ def test_second_sweep_into_the_same_folder_is_refused(tmp_path, capsys):
         (["--suite", "moon"], "unknown suite 'moon'"),
         (["--detectors", "magic"], "detectors: unknown magic"),
         (["--sun-elev", "100"], "sun.elevation_deg: 100.0 is outside"),
-        (["--workers", "0"], "--workers: must be >= 1"),
+        (["--workers", "0"], "--workers: 0 is outside [1,"),
         (["--water", "stormy"], "unknown state 'stormy'"),
         (["--config", "/nope.toml"], "cannot read /nope.toml"),
         (["--scheduler", "tcp://x:1", "--dask-local", "2"], "exclude each other"),
