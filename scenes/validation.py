@@ -184,7 +184,8 @@ def from_data(cls: type[T], data: dict[str, Any], prefix: str = "") -> T:
     unknown = sorted(set(data) - names)
     if unknown:
         where = f"{prefix}." if prefix else ""
-        raise SpecError(f"{where}{unknown[0]}: unknown key (allowed: {', '.join(sorted(names))})")
+        key = unknown[0] if unknown[0].isidentifier() else repr(unknown[0])[:40]
+        raise SpecError(f"{where}{key}: unknown key (allowed: {', '.join(sorted(names))})")
     hints = get_type_hints(cls)
     kwargs = {}
     for key, value in data.items():

@@ -50,11 +50,10 @@ def sweep_cmd(out: Path, elevations: str, *extra: str) -> list[str]:
     ]
 
 
-def start(cmd: list[str]) -> subprocess.Popen:
+def start(cmd: list[str], output: int = subprocess.PIPE) -> subprocess.Popen:
     return subprocess.Popen(
-        cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True,
-    )  # fmt: skip
+        cmd, cwd=ROOT, stdout=output, stderr=output, text=True, start_new_session=True
+    )
 
 
 def alive(pid: int) -> bool:
@@ -130,11 +129,15 @@ def test_dead_worker_fails_its_sample_and_the_sweep_finishes(tmp_path):
 
 def test_workers_stop_when_the_coordinator_is_killed(tmp_path):
     """Item 14: kill -9 of the coordinator: its pool workers exit within seconds."""
-    proc = start(sweep_cmd(tmp_path / "sw", "1..60:1", "--workers", "1"))
+    # 4096 spp: each sample renders for several seconds, longer than the wait below.
+    # Output to /dev/null, as for a detached run (a pipe to this test ends the worker
+    # by other means).
+    cmd = sweep_cmd(tmp_path / "sw", "1..4", "--workers", "1", "--spp", "4096")
+    proc = start(cmd, subprocess.DEVNULL)
     worker = wait_for_worker(proc)
-    time.sleep(1.0)  # the worker is past start-up and busy
+    time.sleep(1.0)  # the worker is past start-up
     os.kill(proc.pid, signal.SIGKILL)
-    proc.communicate()
+    proc.wait()
     deadline = time.time() + 5
     while alive(worker) and time.time() < deadline:
         time.sleep(0.05)
