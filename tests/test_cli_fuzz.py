@@ -31,7 +31,7 @@ FUZZ = settings(
 )
 
 NUMBERS = st.one_of(
-    st.integers(-10**6, 10**6).map(str),
+    st.integers(-(10**6), 10**6).map(str),
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.sampled_from(["1e308", "-1e308", "1e-308", "nan", "inf", "-0", "0x10", "٣", "1_0"]),
 )

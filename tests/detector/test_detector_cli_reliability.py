@@ -10,7 +10,6 @@ import weakref
 import zlib
 
 import cv2
-import numpy as np
 import pytest
 
 import detector.cli as cli
