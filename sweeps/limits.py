@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import os
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -146,10 +147,13 @@ def read_text_file(path: str | os.PathLike, option: str, max_bytes: int = MAX_TE
 
 
 def limits_help() -> str:
-    """The limits as one paragraph for ``--help``."""
-    return (
-        f"limits: --spp and --reference-spp 1..{MAX_SPP}, --sun-samples 1..{MAX_SUN_SAMPLES}, "
-        f"--workers 1..{max_workers()} (the CPU cores, at least 2), at most {MAX_RENDER_PIXELS} "
-        f"rendered pixels (2048x2048), at most {MAX_GRID_SAMPLES} samples per grid unless "
-        f"--yes, spec and TOML files up to {MAX_TEXT_BYTES >> 10} KiB."
+    """The limits as one wrapped paragraph for ``--help`` (the same in both sweep CLIs)."""
+    text = (
+        f"limits (render-scenes and waterline-sweep alike): {MAX_SPP} spp at most (--spp, "
+        f"--reference-spp, a spec's render.spp), --sun-samples 1..{MAX_SUN_SAMPLES}, "
+        f"--workers 1..{max_workers()} (the CPU cores, at least 2), at most "
+        f"{MAX_RENDER_PIXELS} rendered pixels (2048x2048), at most {MAX_GRID_SAMPLES} "
+        f"samples per grid unless --yes, spec and TOML files up to "
+        f"{MAX_TEXT_BYTES >> 10} KiB nested at most {MAX_NESTING} deep."
     )
+    return textwrap.fill(text, width=88, break_on_hyphens=False)

@@ -36,7 +36,7 @@ rendered once. With --spec, only the flags given replace the spec's values, so
 "render-scenes --spec SAMPLE/spec.json" reproduces that sample byte for byte.
 A rerun with the same arguments resumes: completed samples are skipped after
 their files are checked; damaged or incomplete ones are redone.
-""" + limits.limits_help() + "\n"
+"""
 
 
 def fail(message: str) -> NoReturn:
@@ -50,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Render procedural shorelines lit by sun and sky through "
         "the USV camera (VS250DH) into a dataset folder: one folder per sample "
         "(image.png, radiance.exr, spec.json, camera.json, ...) and manifest.jsonl.",
-        epilog=EXAMPLES,
+        epilog=EXAMPLES + limits.limits_help() + "\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
@@ -263,6 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
+
 
 if __name__ == "__main__":
     sys.exit(main())

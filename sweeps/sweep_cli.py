@@ -34,7 +34,7 @@ examples:
 A rerun of the same command resumes: rendered samples (after their files are checked)
 and finished detections are reused; damaged, truth-less or failed samples are redone.
 --overwrite redoes everything. Repeated values and detectors are used once.
-""" + limits.limits_help() + "\n"
+"""
 
 
 def fail(message: str, prog: str = PROG) -> NoReturn:
@@ -44,7 +44,7 @@ def fail(message: str, prog: str = PROG) -> NoReturn:
 def build_parser() -> argparse.ArgumentParser:
     p = OneLineParser(
         prog=PROG,
-        epilog=EXAMPLES,
+        epilog=EXAMPLES + limits.limits_help() + "\n",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Render scenes over a grid of illumination and scene parameters, "
         "compute exact ground truth, run every detector, score it (paper eq. 16 and "
@@ -312,6 +312,7 @@ def report_main(argv: list[str] | None = None) -> int:
     except OSError as err:
         fail(cli_errors.os_error_message(err), prog)
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())
