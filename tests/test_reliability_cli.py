@@ -206,10 +206,19 @@ def test_symlinked_lock_is_refused(tmp_path, capsys):
 
 
 def test_report_damaged_or_moved_sweep(tmp_path, capsys, monkeypatch):
-    """Items 5 and 6: a moved sweep reports from its own samples; damage gives one line."""
+    """Items 5, 6 and 13: files honour the umask; a moved sweep reports from its own
+    samples; a damaged sweep.json or results.csv gives one line."""
     sweep = tmp_path / "sw"
     args = ["--scene", "calibration", "--sun-elev", "10", "--detectors", "line-global"]
-    assert sweep_main([*args, *TINY, "--sun-samples", "4", *FAST, "--out", str(sweep)]) == 0
+    old = os.umask(0o022)
+    try:
+        assert sweep_main([*args, *TINY, "--sun-samples", "4", *FAST, "--out", str(sweep)]) == 0
+    finally:
+        os.umask(old)
+    files = [p for p in sweep.rglob("*") if p.is_file() and p.name != LOCK]
+    assert len(files) > 15 and (sweep / "report.html") in files
+    modes = {str(p.relative_to(sweep)): stat.S_IMODE(p.stat().st_mode) for p in files}
+    assert all(m == 0o644 for m in modes.values()), modes  # every sample file, csv, html
     assert json.loads((sweep / "sweep.json").read_text())["samples_dir"] == "samples"
     moved = tmp_path / "elsewhere" / "moved"
     moved.parent.mkdir()
@@ -229,21 +238,6 @@ def test_report_damaged_or_moved_sweep(tmp_path, capsys, monkeypatch):
     cells[header.split(",").index("sun_elevation_deg")] = "ten"
     (moved / "results.csv").write_text(header + "\n" + ",".join(cells) + "\n")
     one_error(capsys, lambda: report_main(["moved"]), "waterline-report", "is damaged")
-
-
-def test_output_files_honour_the_umask(tmp_path):
-    """Item 13: every sample file and the sweep tables are 0644 under umask 022."""
-    old = os.umask(0o022)
-    try:
-        sweep = tmp_path / "sw"
-        args = ["--scene", "calibration", "--sun-elev", "10", "--detectors", "line-global"]
-        assert sweep_main([*args, *TINY, "--sun-samples", "4", *FAST, "--out", str(sweep)]) == 0
-    finally:
-        os.umask(old)
-    files = [p for p in sweep.rglob("*") if p.is_file() and p.name != LOCK]
-    assert len(files) > 15
-    modes = {str(p.relative_to(sweep)): stat.S_IMODE(p.stat().st_mode) for p in files}
-    assert all(m == 0o644 for m in modes.values()), modes
 
 
 def test_help_shows_real_defaults_and_limits(capsys):
