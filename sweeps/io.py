@@ -19,7 +19,23 @@ from typing import Any
 import cv2
 import numpy as np
 
-from detector.overlay import current_umask
+
+def current_umask() -> int:
+    """The process umask, read from /proc where possible (``os.umask`` is not thread-safe).
+
+    ``detector.overlay.current_umask`` is the same function: detector/ imports
+    nothing of ours, and importing it here would load every detector.
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def file_mode() -> int:

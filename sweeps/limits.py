@@ -30,18 +30,21 @@ import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
-from detector.limits import MAX_IMAGE_BYTES, MAX_IMAGE_PIXELS
 from scenes.camera import render_rows
 from scenes.spec import SceneSpec
-from scenes.validation import MAX_NESTING, MAX_SPEC_CHARS
+from scenes.validation import MAX_NESTING, MAX_SPEC_CHARS  # noqa: F401 (listed here)
 
-__all__ = [
-    "MAX_IMAGE_BYTES",
-    "MAX_IMAGE_PIXELS",
-    "MAX_NESTING",
-    "MAX_SPEC_CHARS",
-    "LimitError",
-]
+
+def __getattr__(name: str) -> int:
+    """``MAX_IMAGE_BYTES`` / ``MAX_IMAGE_PIXELS`` of :mod:`detector.limits`, loaded lazily
+    (importing ``detector`` registers every detector, ~1 s that render-scenes does not need).
+    """
+    if name in ("MAX_IMAGE_BYTES", "MAX_IMAGE_PIXELS"):
+        from detector import limits
+
+        return getattr(limits, name)
+    raise AttributeError(name)
+
 
 MAX_SPP = 4096
 MAX_SUN_SAMPLES = 4096
