@@ -2,7 +2,10 @@
 
 Every write goes to a temporary file in the target's folder and is moved
 into place with :func:`os.replace`, so a killed run never leaves a
-half-written file under its final name.
+half-written file under its final name. Files get the mode a plain
+``open()`` gives (0666 minus the umask, normally 0644), not the 0600 of
+:func:`tempfile.mkstemp`, so datasets can be shared with other users and
+with Dask workers.
 """
 
 from __future__ import annotations
@@ -17,12 +20,36 @@ import cv2
 import numpy as np
 
 
+def current_umask() -> int:
+    """The process umask, read from /proc where possible (``os.umask`` is not thread-safe).
+
+    ``detector.overlay.current_umask`` is the same function: detector/ imports
+    nothing of ours, and importing it here would load every detector.
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def file_mode() -> int:
+    """Mode of new files: 0666 minus the process umask."""
+    return 0o666 & ~current_umask()
+
+
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (same-folder temp file + rename)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, file_mode())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -82,6 +109,7 @@ def write_exr(path: str | os.PathLike, array: np.ndarray) -> None:
     os.close(fd)
     try:
         mi.Bitmap(arr).write(tmp)
+        os.chmod(tmp, file_mode())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
