@@ -1,11 +1,12 @@
 """Contact sheet of the light and lens options: clouds, haze, denoising, boat cameras.
 
-Tiles (lake, seed 1, bank 150 m, sun 25 deg high and 40 deg right of the heading
-unless a tile says otherwise; camera pitched 7 deg up): clear sky; partly cloudy (0.4, 0.7); overcast;
-haze at 3 and 1 km; 8 spp raw and denoised; the INTCATCH-like 720p camera 0.3 m
-above the water and the 1080p action camera, both with their lens distortion.
-Camera tiles are rendered at half their resolution (same FOV and distortion)
-to keep the sheet quick; the truth line is drawn on every tile. Run::
+Tiles (lake, seed 1, bank 150 m, camera pitched 7 deg up, sun 25 deg high and
+40 deg right of the heading unless a tile says otherwise): clear sky; partly
+cloudy (0.4, 0.7); overcast; haze at 3 and 1 km; 8 spp raw and denoised; the
+INTCATCH-like 720p camera 0.3 m above the water and the 1080p action camera,
+both with their lens distortion. Camera tiles are rendered at half their
+resolution (same FOV and distortion) to keep the sheet quick; the truth line
+is drawn on every tile. Run::
 
     .venv/bin/python scripts/realism_sheet.py            # docs/images/realism_sheet.png
     .venv/bin/python scripts/realism_sheet.py --spp 16 --out /tmp/sheet.png
