@@ -240,7 +240,9 @@ def build_report(
     ``meta`` holds ``root``, ``layout``, ``coding``, ``n_pairs``, ``wall_s``;
     ``extra_sections`` are HTML fragments appended before the notes (e.g. comparisons).
     """
-    from sweeps.report import CSS, _img, _table
+    from sweeps.html import CSS
+    from sweeps.html import img_tag as _img
+    from sweeps.html import table as _table
 
     title = f"Waterline eval: {html.escape(str(meta['root']))}"
     parts = [

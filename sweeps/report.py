@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import base64
 import html
 import json
 from pathlib import Path
@@ -13,38 +12,14 @@ import numpy as np
 
 from groundtruth.overlay import GT_COLOUR, draw_waterline
 from sweeps import plots
+from sweeps.html import CSS, fmt_cell, img_tag, table
 from sweeps.io import atomic_write_text, encode_png, read_png
 from sweeps.paper_tables import PAPER, READINGS, paper_tables, table_summary
 from sweeps.results import load_sample_result, read_results_csv
 from sweeps.tasks import truth_rows
 
-CSS = """
-body{font-family:system-ui,sans-serif;margin:24px;max-width:1150px;color:#222}
-h1{font-size:22px} h2{font-size:18px;margin-top:28px;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;font-size:13px;margin:8px 0}
-td,th{border:1px solid #ccc;padding:3px 7px;text-align:right} th{background:#f2f2f2}
-td:first-child,th:first-child{text-align:left} .note{color:#555;font-size:13px}
-img{max-width:100%;border:1px solid #ddd;margin:4px 0} .bad{color:#b00}
-"""
-
-
-def _img(png: bytes, alt: str) -> str:
-    data = base64.b64encode(png).decode()
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
-
-
-def _fmt(v: Any, digits: int = 2) -> str:
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return "–"
-    if isinstance(v, float):
-        return f"{v:.{digits}f}"
-    return html.escape(str(v))
-
-
-def _table(header: list[str], rows: list[list[Any]]) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{_fmt(c)}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
+# Kept under their old names for the report's own code.
+_img, _fmt, _table = img_tag, fmt_cell, table
 
 
 def detector_summary(rows: list[dict[str, Any]]) -> list[list[Any]]:
