@@ -103,11 +103,16 @@ def hill_ridge(
     land_rgb: tuple[float, float, float] = (0.04, 0.07, 0.035),
     semantic: str = "vegetation",
     name: str = "hills",
+    centre_x_m: float = 0.0,
+    taper_m: float = 0.0,
 ) -> SceneObject:
     """Wooded hills rising from ``distance_m`` ahead to a ridge of ~``height_m``.
 
     The ridge line wanders at several scales; the front foot starts slightly
-    below the water plane so nothing shows beneath it.
+    below the water plane so nothing shows beneath it. The ridge spans
+    ``centre_x_m +- half_width_m``; with ``taper_m`` > 0 it sinks smoothly
+    below the water over that length at both ends (a coast that ends in view,
+    e.g. a distant island or headland), otherwise it is cut off there.
     """
     n_x = int(math.ceil(2.0 * half_width_m / max(10.0, distance_m / 60.0))) + 1
     x = np.linspace(-half_width_m, half_width_m, n_x)
@@ -119,6 +124,10 @@ def hill_ridge(
     rise = np.sin(0.5 * math.pi * np.clip(tt / 0.45, 0.0, 1.0)) ** 1.5
     zz = -1.0 + (height_m * np.clip(ridge, 0.25, None) + 1.0) * rise
     zz += 0.04 * height_m * noise_field(rng, xx, yy, (30.0, 120.0)) * rise
+    if taper_m > 0.0:
+        end = np.clip((half_width_m - np.abs(xx)) / taper_m, 0.0, 1.0)
+        zz = -1.0 + (zz + 1.0) * end * end * (3.0 - 2.0 * end)
+    xx = xx + centre_x_m
     vertices = np.stack([xx, yy, zz], axis=-1).reshape(-1, 3)
     mesh = trimesh.Trimesh(vertices, grid_faces(n_x, len(t)), process=False)
     patches = 1.0 + 0.2 * noise_field(rng, xx, yy, (50.0, 300.0))[..., None]

@@ -1,4 +1,4 @@
-"""Small boats: rowing boats, pedal boats with a canopy, small motor boats.
+"""Small boats: rowing boats, pedal boats with a canopy, motor and sailing boats.
 
 Hulls are lofted: U-shaped cross sections along the length, widest a little
 aft of midships, closing to a stem at the bow and a transom at the stern. A
@@ -17,7 +17,7 @@ import trimesh
 
 from scenes.geometry import box, similarity
 
-BOAT_KINDS = ("rowing", "pedal", "motor")
+BOAT_KINDS = ("rowing", "pedal", "motor", "sailing")
 
 #: Linear-RGB hull paints (white, red, blue, green, yellow, varnished wood).
 HULL_PAINTS = (
@@ -150,9 +150,32 @@ def motor_boat(rng: np.random.Generator, extra_draft_m: float = 0.0) -> list[Par
     return parts
 
 
+def sailing_boat(rng: np.random.Generator, extra_draft_m: float = 0.0) -> list[Part]:
+    """A small decked sailing yacht, 6-9 m, sails furled: cabin, mast and boom."""
+    length = rng.uniform(6.0, 9.0)
+    beam = length * rng.uniform(0.3, 0.35)
+    paint = HULL_PAINTS[int(rng.integers(3))]
+    skins = hull(length, beam, 0.8, 0.45 + extra_draft_m, 0.8, open_top=False)
+    parts: list[Part] = [(m, paint) for m in skins]
+    cab_l = length * rng.uniform(0.3, 0.4)
+    parts.append((box((cab_l, beam * 0.55, 0.5), (-0.05 * length, 0.0, 1.2)), (0.6, 0.6, 0.58)))
+    mast_x = 0.12 * length
+    mast_h = length * rng.uniform(1.1, 1.4)
+    parts.append((box((0.12, 0.12, mast_h), (mast_x, 0.0, 1.0 + mast_h / 2)), (0.55, 0.56, 0.58)))
+    boom_l = 0.38 * length
+    boom = box((boom_l, 0.22, 0.22), (mast_x - boom_l / 2, 0.0, 2.1))
+    parts.append((boom, (0.08, 0.12, 0.3)))
+    return parts
+
+
 def make_boat(kind: str, rng: np.random.Generator, extra_draft_m: float = 0.0) -> list[Part]:
     """Parts of a boat of one of :data:`BOAT_KINDS`."""
-    builders = {"rowing": rowing_boat, "pedal": pedal_boat, "motor": motor_boat}
+    builders = {
+        "rowing": rowing_boat,
+        "pedal": pedal_boat,
+        "motor": motor_boat,
+        "sailing": sailing_boat,
+    }
     if kind not in builders:
         raise ValueError(f"boat kind {kind!r} is not one of {BOAT_KINDS}")
     return builders[kind](rng, extra_draft_m)

@@ -22,6 +22,8 @@ SEMANTIC_IDS: dict[str, int] = {
     "pole": 9,
     "railing": 10,
     "wall": 11,
+    "buoy": 12,
+    "pier": 13,
 }
 
 #: RGB colours for label visualisation, one per id.
@@ -38,6 +40,8 @@ SEMANTIC_COLOURS: dict[str, tuple[int, int, int]] = {
     "pole": (120, 120, 120),
     "railing": (200, 200, 200),
     "wall": (160, 130, 110),
+    "buoy": (255, 90, 0),
+    "pier": (110, 70, 160),
 }
 
 

@@ -218,3 +218,43 @@ def lamp_post(base, height_m: float, rgb=METAL_RGB) -> list[Part]:
     roof.apply_translation(base + [0.0, 0.0, height_m + 0.35])
     parts.append((roof, rgb))
     return parts
+
+
+def pier(
+    start_xy,
+    heading_rad: float,
+    length_m: float,
+    width_m: float,
+    deck_z_m: float,
+    pile_spacing_m: float,
+    deck_rgb=(0.3, 0.22, 0.14),
+    pile_rgb=(0.12, 0.09, 0.06),
+) -> list[Part]:
+    """A fixed pier: a plank deck on two rows of piles standing in the water.
+
+    Parameters
+    ----------
+    start_xy : (x, y)
+        Where the pier leaves the bank (m).
+    heading_rad : float
+        Direction the pier runs, from +x counter-clockwise (-pi/2 = towards a
+        camera that looks along +y from behind it).
+    length_m, width_m : float
+        Deck length and width.
+    deck_z_m : float
+        Top of the deck above the mean water plane (the deck is 0.25 m thick).
+    pile_spacing_m : float
+        Pile spacing along each side; piles reach 2 m below the water.
+    """
+    start = np.array([start_xy[0], start_xy[1], 0.0], dtype=float)
+    along = np.array([np.cos(heading_rad), np.sin(heading_rad), 0.0])
+    side = np.array([-along[1], along[0], 0.0])
+    thick = 0.25
+    z_deck = np.array([0.0, 0.0, deck_z_m - thick / 2])
+    deck = segment_box(start + z_deck, start + length_m * along + z_deck, width_m, thick)
+    n = max(2, int(np.floor(length_m / pile_spacing_m)) + 1)
+    t = np.linspace(0.4, length_m - 0.4, n)
+    offsets = (0.5 * width_m - 0.15) * np.array([-1.0, 1.0])
+    feet = (start + t[:, None, None] * along + offsets[None, :, None] * side).reshape(-1, 3)
+    piles = segment_boxes(feet - [0.0, 0.0, 2.0], feet + [0.0, 0.0, deck_z_m - thick], 0.22, 0.22)
+    return [(deck, tuple(deck_rgb)), (piles, tuple(pile_rgb))]

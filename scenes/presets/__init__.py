@@ -35,7 +35,7 @@ def register(name: str, params_cls: type, description: str) -> Callable:
 def _load() -> None:
     # Import every preset module (a module imported directly, e.g. for a
     # helper function, must not hide the others). Imports are cached.
-    from scenes.presets import calibration, lake, park, river  # noqa: F401
+    from scenes.presets import calibration, lake, marina, open_water, park, river  # noqa: F401
 
 
 def preset_names() -> list[str]:

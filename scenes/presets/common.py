@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 
 from scenes.boats import boat_length_m, make_boat, place_boat
-from scenes.geometry import InstanceGroup, Material, SceneObject, merge_objects
+from scenes.geometry import InstanceGroup, Material, SceneObject, merge_objects, similarity
 from scenes.structures import railing, shore_polyline, split_runs
 from scenes.terrain import SHORELINE_SHAPES, BankProfile, Shoreline, irregular_noise
 
@@ -209,4 +209,59 @@ def drop_instances(groups: list[InstanceGroup], keep) -> list[InstanceGroup]:
             out.append(
                 InstanceGroup(g.name, g.prototypes, g.transforms[mask], g.instance_ids[mask])
             )
+    return out
+
+
+def footprint_radius_m(parts: list) -> float:
+    """Half the largest horizontal extent of (mesh, rgb) parts in their own frame."""
+    lo = np.min([m.bounds[0, :2] for m, _ in parts], axis=0)
+    hi = np.max([m.bounds[1, :2] for m, _ in parts], axis=0)
+    return float(0.5 * np.max(hi - lo))
+
+
+def scatter_on_water(
+    rng: np.random.Generator,
+    count: int,
+    make,
+    range_m: tuple[float, float],
+    hfov_deg: float,
+    placed: list[tuple[float, float, float]],
+    first_instance_id: int,
+    clear_of=None,
+) -> list[tuple[trimesh.Trimesh, tuple[float, float, float], int]]:
+    """Up to ``count`` floating objects in view, log-uniform in range, clear of each other.
+
+    Parameters
+    ----------
+    make : callable rng -> list of (mesh, rgb)
+        Builds one object in its own frame (the water plane at z = 0).
+    range_m : (near, far)
+        Distances from the camera's ground point.
+    placed : list of (x, y, radius)
+        Spots already taken; extended in place.
+    clear_of : callable (x, y, radius) -> bool, optional
+        Extra keep-out test; True means the spot is taken.
+
+    Returns (mesh, rgb, instance id) parts; every object gets its own id.
+    """
+    out = []
+    half_view = math.radians(hfov_deg / 2.0) * 0.95
+    n_done = 0
+    for _ in range(count * 12):
+        if n_done >= count:
+            break
+        parts = make(rng)
+        radius = footprint_radius_m(parts) + 0.5
+        bearing = rng.uniform(-half_view, half_view)
+        dist = math.exp(rng.uniform(math.log(range_m[0]), math.log(range_m[1])))
+        yaw = rng.uniform(0.0, 2.0 * math.pi)
+        x, y = dist * math.sin(bearing), dist * math.cos(bearing)
+        if any(math.hypot(x - px, y - py) < radius + pr for px, py, pr in placed):
+            continue
+        if clear_of is not None and clear_of(x, y, radius):
+            continue
+        placed.append((x, y, radius))
+        xf = similarity([x, y, 0.0], yaw)
+        out += [(m.copy().apply_transform(xf), rgb, first_instance_id + n_done) for m, rgb in parts]
+        n_done += 1
     return out
