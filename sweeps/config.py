@@ -44,6 +44,22 @@ WATER_STATES: dict[str, dict[str, Any]] = {
 }
 
 GRID_KEYS = ("scenes", "seeds", "sun_elev", "sun_azim", "turbidity", "water", "detectors")
+#: Grid keys that still apply to a suite of explicit scenarios.
+SCENARIO_KEYS = ("detectors",)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One explicit sample of a list suite: dotted spec changes and what it stands for.
+
+    ``figure`` groups scenarios (e.g. the paper's figure number) in results
+    rows and reports; ``changes`` are applied to the default spec as by
+    :meth:`SceneSpec.replace` (``content`` as a whole ``{"preset", "params"}``).
+    """
+
+    figure: str
+    changes: dict[str, Any]
+    label: str = ""
 
 
 @dataclass(frozen=True)
@@ -60,9 +76,24 @@ class SweepConfig:
     detectors: tuple[str, ...] = ("all",)
     spec: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+    scenarios: tuple[Scenario, ...] = ()
+
+    def scenario_specs(self) -> list[tuple[Scenario, SceneSpec]]:
+        """Each explicit scenario with its spec (the ``spec`` overrides applied last)."""
+        return [(sc, SceneSpec().replace(**{**sc.changes, **self.spec})) for sc in self.scenarios]
+
+    def figure_of(self, spec: SceneSpec) -> str | None:
+        """The ``figure`` of the scenario that made ``spec`` (None in a grid suite)."""
+        wanted = spec.content_hash()
+        for sc, s in self.scenario_specs():
+            if s.content_hash() == wanted:
+                return sc.figure
+        return None
 
     def specs(self) -> list[SceneSpec]:
-        """Every spec of the grid, in a fixed order (scene slowest)."""
+        """Every spec: the scenarios in order, or the grid (scene slowest)."""
+        if self.scenarios:
+            return [s for _, s in self.scenario_specs()]
         out = []
         for scene in self.scenes:
             for water in self.water:
@@ -143,6 +174,16 @@ def config_from_mapping(
     unknown = sorted(set(grid) - set(GRID_KEYS))
     if unknown:
         raise GridError(f"grid.{unknown[0]}: unknown key (allowed: {', '.join(GRID_KEYS)})")
+    if cfg.scenarios:
+        fixed = sorted(set(grid) - set(SCENARIO_KEYS))
+        if fixed:
+            flag = (
+                "--scene" if fixed[0] == "scenes" else "--" + fixed[0].rstrip("s").replace("_", "-")
+            )
+            raise GridError(
+                f"{flag} (grid.{fixed[0]}): suite {cfg.name!r} is a list of scenarios; only "
+                "--detectors and spec overrides (--set, --spp) apply to it"
+            )
     changes: dict[str, Any] = {}
     if "scenes" in grid:
         changes["scenes"] = _names(grid["scenes"], "scenes")

@@ -14,6 +14,13 @@ import numpy as np
 from groundtruth.overlay import GT_COLOUR, draw_waterline
 from sweeps import plots
 from sweeps.io import atomic_write_text, encode_png, read_png
+from sweeps.paper_figures import (
+    FIGURES,
+    figure_rows,
+    shadow_share,
+    shadowed_claim,
+    thumbnail,
+)
 from sweeps.paper_tables import PAPER, paper_tables
 from sweeps.results import load_sample_result, read_results_csv
 from sweeps.tasks import truth_rows
@@ -235,6 +242,54 @@ def paper_section(sweep_dir: Path, samples_dir: Path, rows) -> str:
     return "".join(parts)
 
 
+def figures_section(samples_dir: Path, rows: list[dict[str, Any]]) -> str:
+    """Per paper figure: its caption, one frame with the truth, and each detector's result."""
+    figures = sorted({r["figure"] for r in rows if r.get("figure")}, key=int)
+    if not figures:
+        return ""
+    frames = sorted({r["sample_id"] for r in rows if r.get("figure")})
+    shares = {s: shadow_share(samples_dir / s) for s in frames if (samples_dir / s).exists()}
+    parts = [
+        "<h2>The paper's figures as scenes</h2><p class=note>Each figure of the paper's "
+        "experiments as a family of scenarios; the caption is our paraphrase. Paper claim: "
+        "every figure's waterline is detected; eq. (16) errors 1.27 px (Fig. 7) and "
+        "1.44 px (Fig. 9) against hand-drawn lines. Shadow share: median share of cast "
+        "shadow in the water band under the truth (from shadow.png).</p>"
+    ]
+    claim = shadowed_claim(rows, shares)
+    if claim:
+        parts.append(f"<p>{html.escape(claim)}</p>")
+    table = figure_rows(rows, shares)
+    for fig in figures:
+        info = FIGURES.get(fig, {"caption": "", "claim": ""})
+        first = min(r["sample_id"] for r in rows if r.get("figure") == fig)
+        parts.append(
+            f"<h3>Fig. {html.escape(fig)}</h3><p>{html.escape(info['caption'])} "
+            f"<i>Paper: {html.escape(info['claim'])}.</i></p>"
+        )
+        if (samples_dir / first / "image.png").exists():
+            parts.append(_img(encode_png(thumbnail(samples_dir / first)), f"figure {fig}"))
+            parts.append(f"<p class=note>{html.escape(first)} (green: truth)</p>")
+        start = next(i for i, r in enumerate(table) if r[0] == f"Fig. {fig}")
+        end = next((i for i, r in enumerate(table) if i > start and r[0]), len(table))
+        parts.append(
+            _table(
+                [
+                    "figure",
+                    "shadow share",
+                    "detector",
+                    "frames",
+                    "lines",
+                    "detection rate",
+                    "median err (px)",
+                    "paper",
+                ],
+                table[start:end],
+            )
+        )
+    return "".join(parts)
+
+
 def build_report(sweep_dir: str | Path) -> Path:
     """Write ``report.html`` of a sweep folder and return its path."""
     sweep_dir = Path(sweep_dir)
@@ -287,6 +342,7 @@ def build_report(sweep_dir: str | Path) -> Path:
             if png:
                 parts.append(f"<h2>{title}</h2>{_img(png, title)}")
         parts.append(paper_section(sweep_dir, samples_dir, rows))
+        parts.append(figures_section(samples_dir, rows))
         sheet = worst_cases(rows, sweep_dir, samples_dir)
         if sheet:
             parts.append(

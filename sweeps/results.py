@@ -32,6 +32,7 @@ PARAM_COLS = [
     "spp",
     "variant",
     "spec_hash",
+    "figure",
 ]
 METRIC_COLS = [
     "status",
@@ -49,7 +50,7 @@ METRIC_COLS = [
 ]
 TIMING_COLS = ["detect_s", "render_s", "truth_s"]
 RESULT_COLS = PARAM_COLS[:1] + ["detector"] + PARAM_COLS[1:] + METRIC_COLS + TIMING_COLS
-GROUP_AXES = ["preset", "sun_elevation_deg", "sun_azimuth_deg", "turbidity", "water"]
+GROUP_AXES = ["preset", "sun_elevation_deg", "sun_azimuth_deg", "turbidity", "water", "figure"]
 SUMMARY_COLS = [
     "group_by",
     "group",
@@ -153,7 +154,9 @@ def summarize(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Grouped means with counts: overall and by each grid axis, per detector."""
     out = []
     groupings = [("all", lambda r: "all")] + [
-        (ax, lambda r, ax=ax: _fmt(r[ax])) for ax in GROUP_AXES
+        (ax, lambda r, ax=ax: _fmt(r.get(ax)))
+        for ax in GROUP_AXES
+        if any(r.get(ax) is not None for r in rows)
     ]
     for axis, key in groupings:
         groups: dict[tuple, list] = defaultdict(list)
@@ -213,6 +216,7 @@ def read_results_csv(path: Path) -> list[dict[str, Any]]:
                     "water",
                     "variant",
                     "spec_hash",
+                    "figure",
                     "status",
                     "reason",
                 ):

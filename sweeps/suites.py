@@ -1,4 +1,4 @@
-"""Built-in sweep suites: elevation, sunset, backlight, paper-tables, quality.
+"""Built-in sweep suites: elevation, sunset, backlight, paper-tables, quality, paper-figures.
 
 Each suite is a :class:`~sweeps.config.SweepConfig` (``--suite NAME``); grid
 flags given with it narrow or replace its axes.
@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from sweeps.config import SweepConfig
 from sweeps.grid import parse_range
+from sweeps.paper_figures import paper_figure_scenarios
 
 SUITES: dict[str, SweepConfig] = {
     "default": SweepConfig(
@@ -56,6 +57,13 @@ SUITES: dict[str, SweepConfig] = {
         sun_azim=(30.0, 150.0),
         description="render quality is not the error: default spp vs a high-spp reference of "
         "the same scenes (run with --reference-spp)",
+    ),
+    "paper-figures": SweepConfig(
+        name="paper-figures",
+        scenes=("lake", "park", "river"),
+        scenarios=paper_figure_scenarios(),
+        description="the paper's experiment figures 7-14 as scenario families (banks 15-60 m): "
+        "sunset, halo, boat, park, reflection, backlit guardrails, city river, buildings",
     ),
 }
 

@@ -75,6 +75,7 @@ def sample_params(spec: SceneSpec, config: SweepConfig, entry: dict[str, Any]) -
         "spp": spec.render.spp,
         "variant": entry.get("variant"),
         "spec_hash": spec.content_hash(),
+        "figure": config.figure_of(spec),
     }
 
 
