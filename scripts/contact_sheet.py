@@ -72,7 +72,7 @@ def encode(sheet: np.ndarray) -> bytes:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--presets", default="lake,park,river")
+    ap.add_argument("--presets", default="lake,park,river,open,marina")
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--sun-azimuths", default="150,20", help="degrees; 180 = front-lit")
     ap.add_argument("--sun-elev", type=float, default=25.0)
@@ -94,10 +94,9 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 res = render_spec(spec)
                 lit = "backlit" if abs(((az + 180) % 360) - 180) < 90 else "front-lit"
-                d = res.loaded.scene.metadata.get("bank_distance_m", 0.0)
-                text = (
-                    f"{preset} seed {seed} | sun {az:g} deg, {lit} | {water_name} | bank {d:.0f} m"
-                )
+                d = res.loaded.scene.metadata.get("bank_distance_m")
+                where = "horizon" if d is None else f"bank {d:.0f} m"
+                text = f"{preset} seed {seed} | sun {az:g} deg, {lit} | {water_name} | {where}"
                 tiles.append(labelled_tile(res.image, args.tile_width, text))
                 print(f"{text}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
             rows.append(np.concatenate(tiles, axis=1))

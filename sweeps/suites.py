@@ -1,4 +1,4 @@
-"""Built-in sweep suites: elevation, sunset, backlight, paper-tables, quality, paper-figures.
+"""Built-in suites: elevation, sunset, backlight, paper-tables, quality, open-water, paper-figures.
 
 Each suite is a :class:`~sweeps.config.SweepConfig` (``--suite NAME``); grid
 flags given with it narrow or replace its axes.
@@ -32,7 +32,7 @@ SUITES: dict[str, SweepConfig] = {
     ),
     "backlight": SweepConfig(
         name="backlight",
-        scenes=("lake", "park"),
+        scenes=("lake", "park", "open", "marina"),
         sun_elev=(3.0, 8.0, 15.0, 22.0, 30.0),
         sun_azim=(-35.0, -15.0, 0.0, 15.0, 35.0),
         water=("wavy",),
@@ -57,6 +57,15 @@ SUITES: dict[str, SweepConfig] = {
         sun_azim=(30.0, 150.0),
         description="render quality is not the error: default spp vs a high-spp reference of "
         "the same scenes (run with --reference-spp)",
+    ),
+    "open-water": SweepConfig(
+        name="open-water",
+        scenes=("open", "marina"),
+        seeds=(0, 1, 2),
+        sun_elev=(5.0, 15.0, 30.0, 45.0),
+        sun_azim=(0.0, 90.0, 180.0),
+        description="open water (horizon, distant coast, boats, buoys; the preset's own waves) "
+        "and a marina (piers, moored hulls): back-, side- and front-lit",
     ),
     "paper-figures": SweepConfig(
         name="paper-figures",

@@ -12,12 +12,16 @@ from scenes.geometry import Scene
 from scenes.semantics import SEMANTIC_IDS
 from scenes.spec import SceneSpec
 
-PRESETS = ("lake", "park", "river")
+PRESETS = ("lake", "park", "river", "open", "marina")
+#: Presets with a bank ahead (``bank_distance_m`` in their metadata).
+BANKED = ("lake", "park", "river", "marina")
 
 EXPECTED_CLASSES = {
     "lake": {"terrain", "vegetation", "water"},
     "park": {"terrain", "wall", "vegetation", "person", "pole", "railing", "bridge", "water"},
     "river": {"terrain", "wall", "building", "bridge", "railing", "pole", "water"},
+    "open": {"boat", "buoy", "water"},
+    "marina": {"terrain", "wall", "pier", "boat", "railing", "building", "water"},
 }
 
 
@@ -66,8 +70,8 @@ def test_same_seed_is_bit_identical(preset):
 def test_seeds_give_different_scenes(preset):
     scenes = [build_scene(spec_for(preset, s)) for s in range(3)]
     assert len({fingerprint(s) for s in scenes}) == 3
-    distances = [s.metadata["bank_distance_m"] for s in scenes]
-    assert len(set(distances)) == 3
+    key = "bank_distance_m" if preset in BANKED else "coast_distance_m"
+    assert len({s.metadata[key] for s in scenes}) == 3
 
 
 @pytest.mark.parametrize("preset", PRESETS)
@@ -128,7 +132,7 @@ def test_front_trees_overhang_the_water():
 
 
 def test_bank_distance_spans_the_range():
-    for preset in PRESETS:
+    for preset in ("lake", "park", "river"):
         d = [build_scene(spec_for(preset, s)).metadata["bank_distance_m"] for s in range(8)]
         assert all(10.0 <= v <= 150.0 for v in d), (preset, d)
         assert max(d) - min(d) > 30.0, (preset, d)
