@@ -36,11 +36,15 @@ MAX_BYTES = 1_400_000
 
 
 def first_of_each_figure(scenarios: tuple[Scenario, ...]) -> list[Scenario]:
-    """The first scenario of every figure, in figure order."""
-    seen: dict[str, Scenario] = {}
+    """Per figure, in figure order, the scenario with the lowest sample id (the report's)."""
+    from scenes.spec import SceneSpec
+
+    best: dict[str, tuple[str, Scenario]] = {}
     for sc in scenarios:
-        seen.setdefault(sc.figure, sc)
-    return [seen[k] for k in sorted(seen, key=int)]
+        sid = sample_id(SceneSpec().replace(**sc.changes))
+        if sc.figure not in best or sid < best[sc.figure][0]:
+            best[sc.figure] = (sid, sc)
+    return [best[k][1] for k in sorted(best, key=int)]
 
 
 def frame_and_truth(scenario: Scenario, samples: Path | None, spp: int | None):

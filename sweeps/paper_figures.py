@@ -99,14 +99,15 @@ def paper_figure_scenarios() -> tuple[Scenario, ...]:
     for seed, bank in ((0, 35.0), (1, 50.0)):
         for az in (10.0, -20.0):
             lake = {"bank_distance_m": bank, "hills": False}
-            dusk = {"sky.turbidity": 6.0, "sensor.ev_bias": -2.0}
+            dusk = {"sky.turbidity": 6.0, "sensor.ev_bias": -3.0}
             out.append(_scenario("7", "lake", lake, seed, 3.0, az, dusk))
-    # Fig. 8: hazy (turbidity 10) weak sun ahead: a bright aureole near it, the
-    # water towards the camera in the trees' shadow, their faces self-shadowed.
-    for seed, bank in ((2, 25.0), (3, 40.0)):
-        for el, az in ((10.0, 20.0), (16.0, 35.0)):
-            lake = {"bank_distance_m": bank, "tree_height_m": [10.0, 22.0]}
-            haze = {"sky.turbidity": 10.0, "sun.intensity_scale": 0.5}
+    # Fig. 8: hazy (turbidity 10) weak sun ahead, in or near the view above low
+    # trees (camera pitched 3 deg up): a bright aureole near it, the water towards
+    # the camera in the trees' shadow, their faces self-shadowed.
+    for seed, bank in ((2, 45.0), (3, 55.0)):
+        for el, az in ((10.0, 20.0), (14.0, 30.0)):
+            lake = {"bank_distance_m": bank, "tree_height_m": [5.0, 10.0], "boat": False}
+            haze = {"sky.turbidity": 10.0, "sun.intensity_scale": 0.5, "camera.pitch_deg": 3.0}
             out.append(_scenario("8", "lake", lake, seed, el, az, haze))
     # Fig. 9: a boat on the water in front of the wooded bank, shadows towards it.
     for seed, bank in ((4, 22.0), (5, 35.0)):
