@@ -25,6 +25,7 @@ examples:
   waterline-sweep --suite sunset --workers 2
   waterline-sweep --suite backlight --dask-local 2
   waterline-sweep --suite paper-tables
+  waterline-sweep --suite paper-figures --workers 2   # the paper's Figs. 7-14 as scenes
   waterline-sweep --suite quality --reference-spp 256
   waterline-sweep --config grid.toml --scheduler tcp://10.0.0.5:8786
   waterline-sweep --scene lake,park --seed 0..2 --sun-elev 10,30 --sun-azim 0..180:90 \\
