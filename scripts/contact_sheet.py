@@ -94,9 +94,11 @@ def main(argv: list[str] | None = None) -> int:
                 t0 = time.perf_counter()
                 res = render_spec(spec)
                 lit = "backlit" if abs(((az + 180) % 360) - 180) < 90 else "front-lit"
-                d = res.loaded.scene.metadata.get("bank_distance_m")
+                meta = res.loaded.scene.metadata
+                d = meta.get("bank_distance_m")
                 where = "horizon" if d is None else f"bank {d:.0f} m"
-                text = f"{preset} seed {seed} | sun {az:g} deg, {lit} | {water_name} | {where}"
+                state = "preset's waves" if meta.get("preset_waves") else water_name
+                text = f"{preset} seed {seed} | sun {az:g} deg, {lit} | {state} | {where}"
                 tiles.append(labelled_tile(res.image, args.tile_width, text))
                 print(f"{text}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
             rows.append(np.concatenate(tiles, axis=1))
