@@ -25,6 +25,7 @@ examples:
   waterline-sweep --suite sunset --workers 2
   waterline-sweep --suite backlight --dask-local 2
   waterline-sweep --suite paper-tables
+  waterline-sweep --suite paper-figures --workers 2   # the paper's Figs. 7-14 as scenes
   waterline-sweep --suite quality --reference-spp 256
   waterline-sweep --config grid.toml --scheduler tcp://10.0.0.5:8786
   waterline-sweep --detectors wei2018 --detector-param wei2018.eps1=0.1,0.25,0.5
