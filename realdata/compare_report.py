@@ -104,7 +104,8 @@ def histogram_figure(result: dict, channels: list[str], xlabel: str, log: bool) 
         if log:
             ax.set_yscale("log")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
+        if ax.get_legend_handles_labels()[0]:  # a region neither set has (e.g. sky) is empty
+            ax.legend(fontsize=6, ncol=2)
     axes[0][0].set_ylabel("share of the region's pixels")
     fig.tight_layout()
     return _png(fig)
