@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import base64
 import html
 from pathlib import Path
 from typing import Any
@@ -11,17 +10,12 @@ import numpy as np
 
 from realdata import stats
 from realdata.compare import SHARES, STATISTICS
+from sweeps.html import CSS
+from sweeps.html import fmt_cell as _fmt
+from sweeps.html import img_tag as _img
 from sweeps.io import atomic_write_text, encode_png
 from sweeps.plots import _png, plt
 
-CSS = """
-body{font-family:system-ui,sans-serif;margin:24px;max-width:1150px;color:#222}
-h1{font-size:22px} h2{font-size:18px;margin-top:28px;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;font-size:13px;margin:8px 0}
-td,th{border:1px solid #ccc;padding:3px 7px;text-align:right} th{background:#f2f2f2}
-td:first-child,th:first-child{text-align:left} .note{color:#555;font-size:13px}
-img{max-width:100%;border:1px solid #ddd;margin:4px 0} .bad{color:#b00}
-"""
 REAL_COLOUR, SYNTH_COLOUR = "#1f77b4", "#d62728"
 LABELS = {key: (label, unit) for key, label, unit in STATISTICS}
 #: Figures of per-image distributions: title, statistics shown (one panel each).
@@ -33,19 +27,6 @@ DISTRIBUTION_FIGURES = [
     ("Mean luma per region", ["luma_water", "luma_bank", "luma_sky"]),
     ("Median gradient magnitude per region", ["gradient_water", "gradient_bank", "gradient_sky"]),
 ]
-
-
-def _img(png: bytes, alt: str) -> str:
-    data = base64.b64encode(png).decode()
-    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
-
-
-def _fmt(v: Any, digits: int = 2) -> str:
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return "–"
-    if isinstance(v, float):
-        return f"{v:.{digits}f}"
-    return html.escape(str(v))
 
 
 def _values(frames: list[dict[str, Any]], key: str) -> np.ndarray:
