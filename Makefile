@@ -32,6 +32,9 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_detectors.py
 	$(PY) benchmarks/bench_scenes.py
 	$(PY) benchmarks/bench_sweep.py
+	$(PY) benchmarks/bench_eval.py
+	$(PY) benchmarks/bench_startup.py
+	$(PY) benchmarks/bench_denoise.py --repeats 3
 
 clean:
 	rm -rf out .pytest_cache

@@ -32,12 +32,18 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
-from scipy.ndimage import uniform_filter1d
 
 from .base import Outcome, register
 from .energy import ColumnSums, RowSums, boundary_energy, column_integrals, row_sums, step_costs
 from .global_line import LineGlobalParams, global_line
 from .pipeline import PipelineParams, conclude, prepare
+
+
+def uniform_filter1d(*args, **kwargs):
+    """``scipy.ndimage.uniform_filter1d``, imported on first use (fast start-up)."""
+    from scipy.ndimage import uniform_filter1d as impl
+
+    return impl(*args, **kwargs)
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,6 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy.ndimage import maximum_filter1d
 
 from .base import Outcome, found, not_found, register
 from .cues import band_contrast, mirror_symmetry
@@ -52,6 +51,15 @@ from .shadow import region_rgb_means, tam_attenuation
 from .sky import sky_bottom, sky_mask
 
 #: Score of a row boundary inside the sky (a penalty: below any possible evidence).
+
+
+def maximum_filter1d(*args, **kwargs):
+    """``scipy.ndimage.maximum_filter1d``, imported on first use (fast start-up)."""
+    from scipy.ndimage import maximum_filter1d as impl
+
+    return impl(*args, **kwargs)
+
+
 FORBIDDEN = -2.0
 
 

@@ -11,7 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import gaussian_filter
+
+
+def gaussian_filter(*args, **kwargs):
+    """``scipy.ndimage.gaussian_filter``, imported on first use (fast start-up)."""
+    from scipy.ndimage import gaussian_filter as impl
+
+    return impl(*args, **kwargs)
+
 
 SKY_RGB = (140.0, 180.0, 230.0)
 BANK_RGB = (90.0, 130.0, 60.0)

@@ -39,10 +39,23 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
-from scipy.signal import find_peaks
 
 from .base import check_plane
+
+
+def gaussian_filter1d(*args, **kwargs):
+    """``scipy.ndimage.gaussian_filter1d``, imported on first use (fast start-up)."""
+    from scipy.ndimage import gaussian_filter1d as impl
+
+    return impl(*args, **kwargs)
+
+
+def find_peaks(*args, **kwargs):
+    """``scipy.signal.find_peaks``, imported on first use (fast start-up)."""
+    from scipy.signal import find_peaks as impl
+
+    return impl(*args, **kwargs)
+
 
 N_BINS = 256
 #: Smallest smoothing width in absolute bins (keeps single-bin quantisation spikes out).

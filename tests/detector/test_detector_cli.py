@@ -142,3 +142,17 @@ def test_module_entry_point_exit_status(tmp_path):
     )
     assert res.returncode == 2 and res.stdout == ""
     assert res.stderr.startswith("detect-waterline: error: ") and "Traceback" not in res.stderr
+
+
+def test_start_up_imports_no_scipy():
+    """``detect-waterline`` starts without scipy (0.9 s of its 1.1-1.6 s start-up before).
+
+    scipy is imported on the first detection that needs it; the time itself is
+    measured by benchmarks/bench_startup.py, not here.
+    """
+    import subprocess
+    import sys
+
+    code = "import sys, detector.cli; print(any(m.startswith('scipy') for m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
