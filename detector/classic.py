@@ -16,6 +16,21 @@ import numpy as np
 from .base import Outcome, check_plane, found, not_found, register
 from .intrinsic import luma
 
+#: Rows of the paper's camera (VS250DH): lengths in pixels are given for this image
+#: height and scaled with an image's own height, so a method behaves alike at any size.
+REFERENCE_ROWS = 288
+
+
+def size_scale(height_px: int) -> float:
+    """Factor from pixel lengths at :data:`REFERENCE_ROWS` rows to ``height_px`` rows.
+
+    Examples
+    --------
+    >>> size_scale(288), size_scale(720)
+    (1.0, 2.5)
+    """
+    return height_px / REFERENCE_ROWS
+
 
 @dataclass(frozen=True)
 class OtsuColumnParams:
@@ -33,8 +48,8 @@ class OtsuColumnParams:
     min_columns : float
         Share of columns that must have a boundary for the image to have one. 0.5.
     max_jump : float
-        Neighbouring columns whose boundaries differ by at most this many rows are
-        coherent. 2.
+        Neighbouring columns whose boundaries differ by at most this many rows (at
+        288 rows; scaled with the image height) are coherent. 2.
     min_coherence : float
         Share of neighbouring valid column pairs that must be coherent; per-column
         noise gives boundaries at random rows. 0.5.
@@ -119,7 +134,8 @@ def _otsu_column(image: np.ndarray, p: OtsuColumnParams) -> Outcome:
     valid = (sep >= p.min_separation) & (run >= p.min_run * h) & (rows > 0)
     pairs = valid[1:] & valid[:-1]
     jumps = np.abs(np.diff(rows))[pairs]
-    coherence = float((jumps <= p.max_jump).mean()) if jumps.size else 0.0
+    max_jump = p.max_jump * max(1.0, size_scale(h))
+    coherence = float((jumps <= max_jump).mean()) if jumps.size else 0.0
     model = {
         "kind": "columns",
         "valid_columns": int(valid.sum()),
@@ -138,7 +154,7 @@ def _otsu_column(image: np.ndarray, p: OtsuColumnParams) -> Outcome:
         return not_found(
             w,
             f"the column boundaries are incoherent: only {100 * coherence:.0f} % of "
-            f"neighbouring columns agree within {p.max_jump:g} rows",
+            f"neighbouring columns agree within {max_jump:g} rows",
             model,
         )
     y = np.where(valid, rows.astype(np.float64), np.nan)
@@ -152,7 +168,8 @@ class CannyHoughParams:
     Parameters
     ----------
     blur_sigma : float
-        Gaussian pre-blur, px. 1.5.
+        Gaussian pre-blur, px at 288 rows (scaled with the image height, as are the
+        Hough distance resolution and ``band_px``). 1.5.
     canny_high : float or None
         Canny's upper threshold on the L2 Sobel gradient magnitude; None: the
         ``non_edge_fraction`` quantile of that magnitude (MATLAB ``edge(I, 'canny')``'s
@@ -166,7 +183,8 @@ class CannyHoughParams:
         Lower hysteresis threshold as a share of the upper. 0.4 (MATLAB's default).
     min_canny_high : float
         Floor of the automatic threshold: flat or barely textured images give no edges.
-        40 (a step of ~19 gray levels after the 1.5-px blur).
+        40 (a step of ~19 gray levels after the 1.5-px blur) at 288 rows, divided by the
+        size scale (the blur widens with it, so a step's gradient peak falls).
     max_tilt_deg : float
         Only lines within this angle of horizontal. 30.
     min_votes : float
@@ -226,9 +244,11 @@ def hough_to_line(rho: float, theta: float) -> tuple[float, float]:
 def _canny_hough(image: np.ndarray, p: CannyHoughParams) -> Outcome:
     gray8 = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
     h, w = gray8.shape
-    blurred = cv2.GaussianBlur(gray8, (0, 0), p.blur_sigma)
+    scale = max(1.0, size_scale(h))
+    blurred = cv2.GaussianBlur(gray8, (0, 0), p.blur_sigma * scale)
     if p.canny_high is None:
-        high = max(auto_canny_high(blurred, p.non_edge_fraction), p.min_canny_high)
+        # a step's Sobel peak falls as 1 / blur width: the floor is scaled to match
+        high = max(auto_canny_high(blurred, p.non_edge_fraction), p.min_canny_high / scale)
     else:
         high = float(p.canny_high)
     edges = cv2.Canny(blurred, p.low_ratio * high, high, L2gradient=True)
@@ -245,7 +265,7 @@ def _canny_hough(image: np.ndarray, p: CannyHoughParams) -> Outcome:
     tilt = math.radians(p.max_tilt_deg)
     lines = cv2.HoughLines(
         edges,
-        1,
+        scale,  # distance resolution: one row at 288 rows
         math.pi / 360,
         votes,
         min_theta=0.5 * math.pi - tilt,
@@ -264,7 +284,7 @@ def _canny_hough(image: np.ndarray, p: CannyHoughParams) -> Outcome:
     # least-squares refit on the edge pixels near the Hough line (continuous coordinates)
     ys, xs = np.nonzero(edges)
     xc, yc = xs + 0.5, ys + 0.5
-    near = np.abs(yc - (a * xc + b)) <= p.band_px
+    near = np.abs(yc - (a * xc + b)) <= p.band_px * scale
     if near.sum() >= 2 and np.ptp(xc[near]) > 0:
         a, b = (float(v) for v in np.polyfit(xc[near], yc[near], 1))
     model.update(a=a, b=b, rho=rho, theta_deg=math.degrees(theta), fitted_pixels=int(near.sum()))

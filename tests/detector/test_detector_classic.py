@@ -109,3 +109,24 @@ def test_classic_methods_without_structure():
     noise = np.random.default_rng(0).integers(0, 256, (120, 200, 3), dtype=np.uint8)
     assert not detect(noise, "otsu-column").ok
     assert not detect(noise, "canny-hough").ok
+
+
+@pytest.mark.parametrize("method", ["canny-hough", "otsu-column"])
+def test_classic_peers_behave_alike_at_any_resolution(method):
+    """One shoreline at 512x288 and the same image enlarged to 1920x1080: same line.
+
+    Before the pixel lengths (blur, Hough distance step, fit band, column jump)
+    were scaled with the image height, ``canny-hough`` found no line on 5 of 6
+    such scenes at 1920x1080. Tolerance: 1 row at 288 rows.
+    """
+    for seed in range(3):
+        small = make_scene(288, 512, slope=0.01 * (seed - 1), seed=seed, shadow_length=None).image
+        big = cv2.resize(small, (1920, 1080), interpolation=cv2.INTER_LINEAR)
+        rows = {}
+        for image in (small, big):
+            h, w = image.shape[:2]
+            wl = detect(image, method=method)
+            assert wl.status == "ok", (h, wl.reason)
+            x = np.array([0.25, 0.5, 0.75])
+            rows[h] = np.interp(x * w, np.arange(w) + 0.5, wl.y) / h
+        np.testing.assert_allclose(rows[1080], rows[288], atol=1.0 / 288)
