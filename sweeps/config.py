@@ -49,7 +49,25 @@ WATER_STATES: dict[str, dict[str, Any]] = {
     },
 }
 
-GRID_KEYS = ("scenes", "seeds", "sun_elev", "sun_azim", "turbidity", "water", "detectors")
+GRID_KEYS = (
+    "scenes",
+    "seeds",
+    "sun_elev",
+    "sun_azim",
+    "turbidity",
+    "cloud_cover",
+    "visibility_km",
+    "water",
+    "detectors",
+)
+#: Float axes: (spec field, range step).
+FLOAT_AXES = {
+    "sun_elev": ("sun.elevation_deg", 5.0),
+    "sun_azim": ("sun.azimuth_deg", 5.0),
+    "turbidity": ("sky.turbidity", 1.0),
+    "cloud_cover": ("sky.cloud_cover", 0.25),
+    "visibility_km": ("sky.visibility_km", 1.0),
+}
 #: Grid keys that still apply to a suite of explicit scenarios.
 SCENARIO_KEYS = ("detectors",)
 
@@ -66,6 +84,7 @@ class Scenario:
     figure: str
     changes: dict[str, Any]
     label: str = ""
+
 
 #: A sweep name becomes the folder ``out/<name>``: one safe path component.
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -98,6 +117,8 @@ class SweepConfig:
     sun_elev: tuple[float, ...] = tuple(float(v) for v in range(5, 61, 5))
     sun_azim: tuple[float, ...] = (30.0,)
     turbidity: tuple[float, ...] = (3.0,)
+    cloud_cover: tuple[float, ...] = (0.0,)  # 0 clear, 1 overcast (scenes.clouds)
+    visibility_km: tuple[float, ...] = (0.0,)  # 0 = no haze (render.haze)
     water: tuple[str, ...] = ("calm",)
     detectors: tuple[str, ...] = ("all",)
     spec: dict[str, Any] = field(default_factory=dict)
@@ -116,6 +137,8 @@ class SweepConfig:
                 self.water,
                 self.seeds,
                 self.turbidity,
+                self.cloud_cover,
+                self.visibility_km,
                 self.sun_elev,
                 self.sun_azim,
             )
@@ -155,6 +178,8 @@ class SweepConfig:
                     {
                         "seed": list(self.seeds),
                         "sky.turbidity": list(self.turbidity),
+                        "sky.cloud_cover": list(self.cloud_cover),
+                        "sky.visibility_km": list(self.visibility_km),
                         "sun.elevation_deg": list(self.sun_elev),
                         "sun.azimuth_deg": list(self.sun_azim),
                     },
@@ -248,9 +273,9 @@ def config_from_mapping(
         changes["detectors"] = _names(grid["detectors"], "detectors")
     if "seeds" in grid:
         changes["seeds"] = _axis(grid["seeds"], "seeds", integer=True, step=1)
-    for key in ("sun_elev", "sun_azim", "turbidity"):
+    for key, (_, step) in FLOAT_AXES.items():
         if key in grid:
-            changes[key] = _axis(grid[key], key, step=5.0 if key != "turbidity" else 1.0)
+            changes[key] = _axis(grid[key], key, step=step)
     if spec:
         changes["spec"] = {**cfg.spec, **spec}
     if name is not None:

@@ -73,9 +73,14 @@ def sample_id(spec: SceneSpec) -> str:
     True
     """
     s = spec.sun
+    weather = ""  # clouds and haze, named only when present (older ids are unchanged)
+    if spec.sky.cloud_cover > 0.0:
+        weather += f"_cc{spec.sky.cloud_cover:g}"
+    if spec.sky.visibility_km > 0.0:
+        weather += f"_vis{spec.sky.visibility_km:g}km"
     return (
         f"{spec.content.preset}_s{spec.seed:04d}_el{s.elevation_deg:.1f}"
-        f"_az{s.azimuth_deg:.1f}_{spec.content_hash()[:8]}"
+        f"_az{s.azimuth_deg:.1f}{weather}_{spec.content_hash()[:8]}"
     )
 
 

@@ -29,6 +29,8 @@ PARAM_COLS = [
     "sun_elevation_deg",
     "sun_azimuth_deg",
     "turbidity",
+    "cloud_cover",
+    "visibility_km",
     "water",
     "spp",
     "variant",
@@ -54,7 +56,16 @@ TIMING_COLS = ["detect_s", "render_s", "truth_s"]
 #: the registered name and ``detector_params`` the overrides (``eps1=0.1``; empty if none).
 DETECTOR_COLS = ["detector", "method", "detector_params"]
 RESULT_COLS = PARAM_COLS[:1] + DETECTOR_COLS + PARAM_COLS[1:] + METRIC_COLS + TIMING_COLS
-GROUP_AXES = ["preset", "sun_elevation_deg", "sun_azimuth_deg", "turbidity", "water", "figure"]
+GROUP_AXES = [
+    "preset",
+    "sun_elevation_deg",
+    "sun_azimuth_deg",
+    "turbidity",
+    "cloud_cover",
+    "visibility_km",
+    "water",
+    "figure",
+]
 SUMMARY_COLS = [
     "group_by",
     "group",

@@ -26,6 +26,23 @@ SUITES: dict[str, SweepConfig] = {
         sun_azim=(180.0, 90.0, 0.0),
         description="sun elevation 5..60 step 5, front-lit (180), side-lit (90) and back-lit (0)",
     ),
+    "overcast": SweepConfig(
+        name="overcast",
+        scenes=("lake", "park", "river"),
+        sun_elev=(15.0, 35.0),
+        sun_azim=(30.0, 150.0),
+        cloud_cover=(0.0, 0.5, 1.0),
+        description="clear, partly cloudy and overcast skies (CIE overcast: no cast shadow at "
+        "all, the case the paper's method cannot handle), lake, park and river",
+    ),
+    "haze": SweepConfig(
+        name="haze",
+        scenes=("lake", "park"),
+        sun_elev=(10.0, 30.0),
+        sun_azim=(30.0, 150.0),
+        visibility_km=(0.0, 5.0, 2.0, 0.8),
+        description="clear air to thick haze (visibility 5, 2, 0.8 km): far banks lose contrast",
+    ),
     "sunset": SweepConfig(
         name="sunset",
         sun_elev=tuple(parse_range("0.5..8:1.5")),

@@ -77,6 +77,8 @@ def sample_params(spec: SceneSpec, config: SweepConfig, entry: dict[str, Any]) -
         "sun_elevation_deg": spec.sun.elevation_deg,
         "sun_azimuth_deg": spec.sun.azimuth_deg,
         "turbidity": spec.sky.turbidity,
+        "cloud_cover": spec.sky.cloud_cover,
+        "visibility_km": spec.sky.visibility_km,
         "water": config.water_of(spec),
         "spp": spec.render.spp,
         "variant": entry.get("variant"),

@@ -63,6 +63,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--sun-elev", help="elevation range, e.g. 5..60 or 0.5..8:1.5")
     g.add_argument("--sun-azim", help="azimuth range (0 = backlight, 180 = front-lit)")
     g.add_argument("--turbidity", help="turbidity range, 1..10")
+    g.add_argument(
+        "--cloud-cover", help="cloud cover range, 0 (clear) .. 1 (overcast), e.g. 0,0.5,1"
+    )
+    g.add_argument("--visibility-km", help="haze: visibility range in km (0 = clear air)")
     g.add_argument("--water", help=f"water state(s): {', '.join(WATER_STATES)}")
     g.add_argument("--detectors", help="detector names, comma-separated, or 'all'")
     g.add_argument(
@@ -180,6 +184,8 @@ def make_config(args: argparse.Namespace) -> SweepConfig:
             "sun_elev": args.sun_elev,
             "sun_azim": args.sun_azim,
             "turbidity": args.turbidity,
+            "cloud_cover": args.cloud_cover,
+            "visibility_km": args.visibility_km,
             "water": args.water,
             "detectors": args.detectors,
         }.items()

@@ -208,3 +208,24 @@ def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, args, match):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and match in err
+
+
+def test_cloud_and_haze_axes_reach_the_specs_ids_and_rows(tmp_path):
+    from sweeps.config import config_from_mapping, load_toml
+    from sweeps.dataset import sample_id
+    from sweeps.suites import get_suite
+
+    cfg = config_from_mapping({"cloud_cover": "0,0.5,1", "visibility_km": [0, 2], "sun_elev": 30})
+    specs = cfg.specs()
+    assert cfg.count() == len(specs) == 6
+    assert sorted({(s.sky.cloud_cover, s.sky.visibility_km) for s in specs}) == [
+        (0.0, 0.0), (0.0, 2.0), (0.5, 0.0), (0.5, 2.0), (1.0, 0.0), (1.0, 2.0)
+    ]  # fmt: skip
+    ids = [sample_id(s) for s in specs]
+    assert "_cc" not in ids[0] and "_vis" not in ids[0]  # clear-sky ids as before
+    assert any("_cc0.5_vis2km_" in i for i in ids)
+    toml = tmp_path / "g.toml"
+    toml.write_text('[grid]\ncloud_cover = "0..1:0.5"\nsun_elev = 20\n')
+    assert load_toml(toml).cloud_cover == (0.0, 0.5, 1.0)
+    assert set(get_suite("overcast").cloud_cover) == {0.0, 0.5, 1.0}
+    assert get_suite("haze").count() == 32
