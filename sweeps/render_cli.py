@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
+from scenes.cameras import CAMERA_PRESETS, camera_preset
 from scenes.presets import get_preset, preset_names
 from scenes.spec import SceneSpec
 from scenes.validation import MAX_NESTING, SpecError
@@ -29,6 +30,7 @@ examples:
   render-scenes --sun-elev 20 --set camera.pitch_deg=-2 --set content.params.bank_distance_m=40
   render-scenes --spec my_spec.json --sun-elev 5..15:2.5 --spp 16 --variant scalar_rgb
   render-scenes --sun-elev 5..60 --dry-run           # list the samples, render nothing
+  render-scenes --camera intcatch-720p --sun-elev 20 --set sky.cloud_cover=0.5
 
 ranges: A (one value), A..B (step 5; step 1 for --seed), A..B:STEP, and comma lists;
 negative values work with or without "=" (--sun-elev -5..0). Repeated values are
@@ -57,6 +59,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--scene",
         default=None,
         help=f"preset: {', '.join(preset_names())} (default: the spec's; lake without --spec)",
+    )
+    p.add_argument(
+        "--camera",
+        default=None,
+        metavar="NAME",
+        help=f"camera preset: {', '.join(CAMERA_PRESETS)} (its fields replace the spec's "
+        "camera fields it names; --set camera.* applies after it)",
     )
     p.add_argument(
         "--seed",
@@ -166,6 +175,11 @@ def base_spec(args: argparse.Namespace) -> SceneSpec:
             changes["content"] = {"preset": args.scene, "params": {}}
     if args.spp is not None:
         changes["render.spp"] = args.spp
+    if args.camera is not None:
+        if args.camera not in CAMERA_PRESETS:
+            known = ", ".join(CAMERA_PRESETS)
+            fail(f"--camera: unknown camera {args.camera[:40]!r} (known: {known})")
+        changes.update({f"camera.{k}": v for k, v in camera_preset(args.camera).items()})
     spec = spec.replace(**changes) if changes else spec
     overrides = parse_set(args.set)
     return spec.replace(**overrides) if overrides else spec

@@ -183,3 +183,21 @@ def test_spec_file_is_the_base(tmp_path, capsys):
     (entry,) = read_manifest(out)
     written = SceneSpec.from_json((out / entry["path"] / "spec.json").read_text())
     assert written.camera.height_m == 2.5 and written.content.preset == "calibration"
+
+
+def test_camera_preset_flag_sets_every_camera_field_and_set_applies_after(tmp_path, capsys):
+    from scenes.cameras import camera_preset
+    from sweeps.render_cli import base_spec, build_parser
+
+    args = build_parser().parse_args(
+        ["--camera", "intcatch-720p", "--set", "camera.pitch_deg=3", "--out", str(tmp_path)]
+    )
+    cam = base_spec(args).camera
+    preset = camera_preset("intcatch-720p")
+    assert (cam.width_px, cam.height_px, cam.height_m, cam.k1) == (
+        preset["width_px"], preset["height_px"], preset["height_m"], preset["k1"]
+    )  # fmt: skip
+    assert cam.pitch_deg == 3.0
+    with pytest.raises(SystemExit) as exc:
+        base_spec(build_parser().parse_args(["--camera", "nope"]))
+    assert exc.value.code == 2 and "unknown camera" in capsys.readouterr().err
