@@ -27,3 +27,17 @@ def variant(request) -> str:
 
 
 TINY = {"camera": {"width_px": 88, "height_px": 36}, "render": {"spp": 4}}
+#: Command-line flags of a tiny, fast run (render-scenes / waterline-sweep).
+TINY_RUN_ARGS = [
+    "--set",
+    "camera.width_px=88",
+    "--set",
+    "camera.height_px=36",
+    "--spp",
+    "2",
+    "--sun-samples",
+    "4",
+    "--quiet",
+    "--variant",
+    "scalar_rgb",
+]

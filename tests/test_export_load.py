@@ -17,9 +17,9 @@ from realdata.layouts import find_pairs
 from sweeps import SampleError, load_sample
 from sweeps.dataset import read_manifest
 from sweeps.render_cli import main as render_main
+from tests.conftest import TINY_RUN_ARGS
 
-TINY = ["--set", "camera.width_px=88", "--set", "camera.height_px=36", "--spp", "2"]
-TINY += ["--sun-samples", "4", "--quiet", "--variant", "scalar_rgb"]
+TINY = TINY_RUN_ARGS
 
 
 @pytest.fixture(scope="module")

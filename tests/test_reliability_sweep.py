@@ -17,21 +17,10 @@ from sweeps.dataset import read_manifest
 from sweeps.io import read_png
 from sweeps.render_cli import main as render_main
 from sweeps.sweep_cli import main as sweep_main
+from tests.conftest import TINY_RUN_ARGS
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = [
-    "--set",
-    "camera.width_px=88",
-    "--set",
-    "camera.height_px=36",
-    "--spp",
-    "2",
-    "--sun-samples",
-    "4",
-    "--quiet",
-    "--variant",
-    "scalar_rgb",
-]
+TINY = TINY_RUN_ARGS
 GRID = ["--scene", "calibration", "--detectors", "line-global", "--no-report"]
 
 

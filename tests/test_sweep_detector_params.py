@@ -13,20 +13,9 @@ from sweeps.grid import GridError
 from sweeps.paper_tables import summary_line, table_summary
 from sweeps.shadow_coverage import band_mask, cast_shadow_share
 from sweeps.sweep_cli import main
+from tests.conftest import TINY_RUN_ARGS
 
-TINY = [
-    "--set",
-    "camera.width_px=88",
-    "--set",
-    "camera.height_px=36",
-    "--spp",
-    "2",
-    "--sun-samples",
-    "4",
-    "--quiet",
-    "--variant",
-    "scalar_rgb",
-]
+TINY = TINY_RUN_ARGS
 
 
 def test_axis_parsing_and_labels_round_trip():

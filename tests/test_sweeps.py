@@ -17,21 +17,10 @@ from sweeps.dataset import DatasetLock
 from sweeps.grid import GridError
 from sweeps.suites import SUITES
 from sweeps.sweep_cli import main, report_main
+from tests.conftest import TINY_RUN_ARGS
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = [
-    "--set",
-    "camera.width_px=88",
-    "--set",
-    "camera.height_px=36",
-    "--spp",
-    "2",
-    "--sun-samples",
-    "4",
-    "--quiet",
-    "--variant",
-    "scalar_rgb",
-]
+TINY = TINY_RUN_ARGS
 GRID = [
     "--scene",
     "calibration,lake",
