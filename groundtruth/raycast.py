@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from render.backend import is_vectorised, mitsuba
-from render.mitsuba_scene import LoadedScene, load_scene, use_instancing
+from render.mitsuba_scene import LoadedScene, load_scene, sky_shape_indices, use_instancing
 from render.sky import SUN_DISK_DISTANCE_M
 
 MISS = -1
@@ -135,11 +135,6 @@ def cast_rays(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) 
         out.valid[sky], out.t[sky], out.shape[sky], out.prim[sky] = False, np.inf, MISS, MISS
     out.position[~out.valid] = np.nan
     return out
-
-
-def sky_shape_indices(loaded: LoadedScene) -> list[int]:
-    """Shapes that stand for the sky (the sun disk of a clouded sky, render.sky)."""
-    return [k for k, s in enumerate(loaded.shape_semantics) if s == "sky"]
 
 
 def rays_blocked(loaded: LoadedScene, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:

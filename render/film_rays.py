@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from render.backend import is_vectorised, mitsuba
-from render.mitsuba_scene import LoadedScene
+from render.mitsuba_scene import LoadedScene, sky_shape_indices
 from scenes.camera import ideal_film
 
 WATER_IOR_DEFAULT = 1.333
@@ -120,7 +120,7 @@ def trace_surfaces(loaded: LoadedScene, origins: np.ndarray, directions: np.ndar
                 continue  # scalar: no BSDF to ask on a miss
             hit = _surfaces_of_batch(loaded, ray)
             valid[k], shape[k], alb[k], nrm[k], pos[k], t[k] = (v[0] for v in hit)
-    sky = [k for k, s in enumerate(loaded.shape_semantics) if s == "sky"]
+    sky = sky_shape_indices(loaded)
     if sky:  # a clouded sky's sun disk (render.sky) is sky
         valid = valid & ~np.isin(shape, sky)
     shape = np.where(valid, shape, -1)
@@ -188,6 +188,5 @@ def trace_film_paths(loaded: LoadedScene, strata: int = 2) -> FilmPaths:
     refl = d + 2.0 * cos_i[:, None] * n
     refl /= np.maximum(np.linalg.norm(refl, axis=1, keepdims=True), 1e-12)
     mirror = trace_surfaces(loaded, first.position[on_water] + 1e-3 * n, refl)
-    return FilmPaths(
-        ideal_film(cam)[1], ideal_film(cam)[0], strata, dirs, first, on_water, fresnel, refl, mirror
-    )
+    width, height, _ = ideal_film(cam)
+    return FilmPaths(height, width, strata, dirs, first, on_water, fresnel, refl, mirror)

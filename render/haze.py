@@ -40,9 +40,10 @@ import math
 
 import numpy as np
 
-from render.backend import is_vectorised, mitsuba
+from render.backend import mitsuba
 from render.film_rays import FilmPaths
 from render.mitsuba_scene import LoadedScene
+from render.sky import eval_emitter, sunsky_dict
 
 KOSCHMIEDER = -math.log(0.02)  # 3.912
 HAZE_SCALE_HEIGHT_M = 1200.0
@@ -99,29 +100,14 @@ def airlight_table(loaded: LoadedScene) -> np.ndarray:
     Row ``k`` is the direction ``atan2(y, x) = 2 pi k / AIRLIGHT_AZIMUTHS``;
     the sun is left out (a sky-only copy of the scene's ``sunsky``).
     """
-    from render.mitsuba_scene import emitter_dict
-
     mi = mitsuba(loaded.variant)
-    sky = mi.load_dict({**emitter_dict(loaded.spec), "sun_scale": 0.0})
+    sky = mi.load_dict({**sunsky_dict(loaded.spec), "sun_scale": 0.0})
     phi = 2.0 * np.pi * np.arange(AIRLIGHT_AZIMUTHS) / AIRLIGHT_AZIMUTHS
     el = np.radians(AIRLIGHT_ELEVATION_DEG)
     dirs = np.stack(
         [np.cos(el) * np.cos(phi), np.cos(el) * np.sin(phi), np.full_like(phi, np.sin(el))], 1
     )
-    out = np.zeros((AIRLIGHT_AZIMUTHS, 3))
-    if is_vectorised(loaded.variant):
-        import drjit as dr
-
-        si = dr.zeros(mi.SurfaceInteraction3f, AIRLIGHT_AZIMUTHS)
-        d = dirs.astype(np.float32)
-        si.wi = -mi.Vector3f(d[:, 0], d[:, 1], d[:, 2])
-        out[:] = np.asarray(sky.eval(si)).astype(np.float64).T
-    else:
-        for k, d in enumerate(dirs):
-            si = mi.SurfaceInteraction3f()
-            si.wi = -mi.Vector3f(*map(float, d))
-            out[k] = [float(c) for c in sky.eval(si)]
-    return np.maximum(out, 0.0)
+    return np.maximum(eval_emitter(mi, loaded.variant, sky, dirs), 0.0)
 
 
 def _airlight(table: np.ndarray, directions: np.ndarray) -> np.ndarray:

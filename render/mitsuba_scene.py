@@ -66,6 +66,7 @@ def sensor_to_world(spec: SceneSpec) -> np.ndarray:
 
 def sensor_dict(spec: SceneSpec, mi, spp: int | None = None) -> dict:
     cam = spec.camera
+    film_w, film_h, _ = ideal_film(cam)
     return {
         "type": "perspective",
         "fov": film_hfov_deg(cam),
@@ -75,8 +76,8 @@ def sensor_dict(spec: SceneSpec, mi, spp: int | None = None) -> dict:
         "to_world": mi.ScalarTransform4f(sensor_to_world(spec).tolist()),
         "film": {
             "type": "hdrfilm",
-            "width": ideal_film(cam)[0],
-            "height": ideal_film(cam)[1],
+            "width": film_w,
+            "height": film_h,
             "pixel_format": "rgb",
             "rfilter": {"type": "box"},
         },
@@ -252,3 +253,11 @@ def load_scene(
             loaded.shape_semantics.append(semantic)
             loaded.shape_instance_ids.append(obj.face_instance_ids if obj else None)
     return loaded
+
+
+def sky_shape_indices(loaded: LoadedScene) -> list[int]:
+    """Shapes that stand for the sky (the sun disk of a clouded sky, :mod:`render.sky`).
+
+    Ray casts for ground truth and for the film's guides treat hits on them as misses.
+    """
+    return [k for k, s in enumerate(loaded.shape_semantics) if s == "sky"]

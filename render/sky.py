@@ -38,6 +38,7 @@ import math
 import numpy as np
 
 from render.backend import is_vectorised, mitsuba
+from render.sensor import LUMA
 from scenes.clouds import cloud_layer, overcast_luminance, sun_through_clouds
 from scenes.spec import SceneSpec
 
@@ -46,7 +47,6 @@ OVERCAST_FRACTION = 0.3
 BROKEN_CLOUD_FRACTION = 0.8
 SUN_DISK_ID = "sun_disk"
 SUN_DISK_DISTANCE_M = 1.0e5
-LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
 def sunsky_dict(spec: SceneSpec) -> dict:
@@ -98,10 +98,17 @@ def eval_emitter(mi, variant: str, emitter, directions: np.ndarray) -> np.ndarra
     return out
 
 
+def sun_radiance(spec: SceneSpec, variant: str) -> np.ndarray:
+    """(3,) radiance of the clear sun's disk: the ``sunsky`` with its sky switched off."""
+    mi = mitsuba(variant)
+    sun_only = mi.load_dict({**sunsky_dict(spec), "sky_scale": 0.0})
+    return eval_emitter(mi, variant, sun_only, spec.sun_direction()[None, :])[0]
+
+
 def clear_illuminance(
-    spec: SceneSpec, mi, variant: str, sky_rgb: np.ndarray, dirs: np.ndarray
+    spec: SceneSpec, sky_rgb: np.ndarray, dirs: np.ndarray, sun_rgb: np.ndarray
 ) -> float:
-    """Horizontal illuminance (luminance units) of the clear sun and sky."""
+    """Horizontal illuminance (luminance units) of the clear sun (``sun_rgb``) and sky."""
     h, w = dirs.shape[:2]
     theta = np.pi * (np.arange(h) + 0.5) / h
     solid = (np.pi / h) * (2 * np.pi / w) * np.sin(theta)[:, None]
@@ -110,21 +117,25 @@ def clear_illuminance(
     sun = spec.sun_direction()
     if sun[2] <= 0.0:
         return e_sky
-    sun_only = mi.load_dict({**sunsky_dict(spec), "sky_scale": 0.0})
-    l_sun = eval_emitter(mi, variant, sun_only, sun[None, :])[0] @ LUMA
+    l_sun = sun_rgb @ LUMA
     half = math.radians(spec.sun.angular_diameter_deg) / 2.0
     return e_sky + float(l_sun) * 2 * math.pi * (1 - math.cos(half)) * float(sun[2])
 
 
-def baked_sky(spec: SceneSpec, variant: str) -> np.ndarray:
-    """(H, W, 3) float32 envmap of the clear sky under the spec's clouds."""
+def baked_sky(spec: SceneSpec, variant: str, sun_rgb: np.ndarray | None = None) -> np.ndarray:
+    """(H, W, 3) float32 envmap of the clear sky under the spec's clouds.
+
+    ``sun_rgb`` is :func:`sun_radiance` of the spec, if already evaluated.
+    """
     mi = mitsuba(variant)
     w, h = envmap_size(variant)
     dirs = texel_directions(w, h)
     flat = dirs.reshape(-1, 3)
     sky_only = mi.load_dict({**sunsky_dict(spec), "sun_scale": 0.0})
     clear = np.maximum(eval_emitter(mi, variant, sky_only, flat), 0.0).reshape(h, w, 3)
-    e_clear = clear_illuminance(spec, mi, variant, clear, dirs)
+    if sun_rgb is None:
+        sun_rgb = sun_radiance(spec, variant)
+    e_clear = clear_illuminance(spec, clear, dirs, sun_rgb)
     elevation = np.arcsin(np.clip(dirs[..., 2], -1.0, 1.0))
     if spec.sky.cloud_cover >= 1.0:  # CIE overcast deck
         lum = OVERCAST_FRACTION * e_clear / (7 * np.pi / 9) * overcast_luminance(elevation)
@@ -136,13 +147,12 @@ def baked_sky(spec: SceneSpec, variant: str) -> np.ndarray:
 
 
 def sun_disk_shape(
-    spec: SceneSpec, variant: str, transmittance: float, diameter_deg: float
+    spec: SceneSpec, variant: str, sun_rgb: np.ndarray, transmittance: float, diameter_deg: float
 ) -> dict:
-    """The direct sun as a distant emissive disk facing the scene."""
+    """The direct sun (clear radiance ``sun_rgb``) as a distant emissive disk facing the scene."""
     mi = mitsuba(variant)
     sun = spec.sun_direction()
-    sun_only = mi.load_dict({**sunsky_dict(spec), "sky_scale": 0.0})
-    radiance = np.maximum(eval_emitter(mi, variant, sun_only, sun[None, :])[0], 0.0)
+    radiance = np.maximum(sun_rgb, 0.0)
     radius = SUN_DISK_DISTANCE_M * math.tan(math.radians(diameter_deg) / 2.0)
     centre = SUN_DISK_DISTANCE_M * sun
     up = [0.0, 0.0, 1.0] if abs(sun[2]) < 0.99 else [0.0, 1.0, 0.0]
@@ -165,16 +175,17 @@ def sky_emitters(spec: SceneSpec, variant: str) -> dict[str, dict]:
     if spec.sky.cloud_cover <= 0.0:
         return {"sky": sunsky_dict(spec)}
     mi = mitsuba(variant)
+    sun_rgb = sun_radiance(spec, variant)
     out: dict[str, dict] = {
         "sky": {
             "type": "envmap",
-            "bitmap": mi.Bitmap(baked_sky(spec, variant)),
+            "bitmap": mi.Bitmap(baked_sky(spec, variant, sun_rgb)),
             "to_world": mi.ScalarTransform4f().rotate([1, 0, 0], 90),
         }
     }
     sun = sun_through_clouds(spec)
     if not sun.hidden and spec.sun_direction()[2] > 0.0:
         out[SUN_DISK_ID] = sun_disk_shape(
-            spec, variant, sun.transmittance, sun.angular_diameter_deg
+            spec, variant, sun_rgb, sun.transmittance, sun.angular_diameter_deg
         )
     return out

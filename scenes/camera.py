@@ -26,6 +26,7 @@ optical axis).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -47,6 +48,7 @@ def render_rows(camera: CameraSpec) -> int:
 FILM_OVERSAMPLE = 2
 
 
+@lru_cache(maxsize=32)
 def ideal_film(camera: CameraSpec) -> tuple[int, int, float]:
     """(width, height, fx) of the pinhole film a distorted image is resampled from.
 
