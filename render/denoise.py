@@ -8,7 +8,7 @@ the 8-bit image. OIDN is guided by two auxiliary images of the same pixels:
 - ``normal``: the shading normal there (world frame), in [-1, 1], and 0 on
   the sky.
 
-Both are computed here by ray casting in the loaded scene at fixed
+Both come from :mod:`render.film_rays`: ray casts in the loaded scene at fixed
 stratified sub-pixel positions (``strata`` x ``strata`` per pixel, the box
 footprint of the film), so they are noise-free and deterministic. Water is a
 dielectric coat over a turbid body: most of what a low camera sees on it is a
