@@ -27,9 +27,12 @@ Steps (all windows scale with the image: features are computed on a copy
 5. **Re-fit**: the models are fitted again with the path as the seed boundary (pixels
    more than half a band below it are water, more than half a band above it are not),
    and steps 3-5 are repeated, ``n_iter`` passes in all.
-6. **Sub-pixel rows** at full resolution, within ``refine_radius`` working pixels of the
-   path: on calm water the best mirror axis (:func:`detector.mirror.refine_on_mirror`),
-   otherwise the strongest colour step between the rows above and below.
+6. **Sub-pixel rows** at full resolution: on calm water the best mirror axis within
+   ``refine_radius`` working pixels of the path (:func:`detector.mirror.refine_on_mirror`);
+   on chop the water model fitted again, on full-resolution features of a strip around
+   the path, and a second path through it within ``strip_radius`` working pixels
+   (:mod:`detector.water_refine`). The strongest colour step, used before, took a white
+   hull's lower edge rather than the end of its shaded strip at the water.
 
 A frame is "no waterline" when the path's mean evidence is below ``min_evidence`` of
 ``2 * band * clip`` (the band evidence of a perfect edge): nothing separates water-like
@@ -47,6 +50,7 @@ from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
 from .mirror import mirror_line, mirror_ncc, parabola_peak, refine_on_mirror
 from .water_model import pixel_features, water_log_ratio
+from .water_refine import band_evidence, refine_on_water_model
 
 MIN_MIRROR_ROWS = 8  # an NCC over fewer rows per side agrees by chance on small frames
 MIN_SEED_PIXELS = 256  # ~4 samples per parameter of a 3-component, 5-D mixture (63)
@@ -92,7 +96,11 @@ class WaterEdgeParams:
     corridor_frac : float
         On calm water the path stays this close to the mirror line. 0.06.
     refine_radius : float
-        Sub-pixel search half-window, working pixels. 3.
+        Sub-pixel search half-window of the mirror axis on calm water, working pixels. 3.
+    strip_radius : float
+        On chop, the half-window within which the path is refined by the water model
+        fitted again at full resolution (:mod:`detector.water_refine`), working pixels.
+        8 (Lake Garda medians: 6.4 px at 3, 5.4 at 8-10, 5.9 at 16).
     edge_gap : int
         Working rows next to a boundary left out of its band evidence. 1.
     refine_depth : float
@@ -119,6 +127,7 @@ class WaterEdgeParams:
     mirror_weight: float = 2.0
     corridor_frac: float = 0.06
     refine_radius: float = 3.0
+    strip_radius: float = 8.0
     edge_gap: int = 1
     refine_depth: float = 0.1
     min_evidence: float = 0.25
@@ -129,44 +138,10 @@ class WaterEdgeParams:
         for name in ("seed_frac", "band_frac", "mirror_depth", "corridor_frac", "refine_depth"):
             if not 0.0 < getattr(self, name) < 0.5:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
-        if min(self.clip, self.lam, self.jump, self.refine_radius) <= 0:
-            raise ValueError("clip, lam, jump and refine_radius must be > 0")
+        if min(self.clip, self.lam, self.jump, self.refine_radius, self.strip_radius) <= 0:
+            raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
             raise ValueError("n_water, n_land and n_iter must be >= 1")
-
-
-def band_evidence(ratio: np.ndarray, band: int, gap: int = 0) -> np.ndarray:
-    """Summed log-ratio of ``band`` rows below each boundary minus ``band`` rows above.
-
-    Parameters
-    ----------
-    ratio : (h, w) ndarray
-        Water log-ratio per pixel.
-    band : int
-        Rows per side (cut at the image edges).
-    gap : int
-        Rows skipped on each side next to the boundary: the blur and gradient windows of
-        the features smear the edge itself over them.
-
-    Returns
-    -------
-    (h + 1, w) ndarray
-        Entry ``[b, j]`` for the boundary between rows ``b - 1`` and ``b``.
-
-    Examples
-    --------
-    >>> ratio = np.array([[-1.0], [-1.0], [1.0], [1.0]])
-    >>> band_evidence(ratio, 2)[:, 0].tolist()
-    [-2.0, 1.0, 4.0, 1.0, -2.0]
-    """
-    if ratio.ndim != 2 or band < 1 or gap < 0:
-        raise ValueError(f"ratio must be (h, w), band >= 1, gap >= 0, got {ratio.shape}, {band}")
-    rows = ratio.shape[0]
-    cum = np.vstack([np.zeros((1, ratio.shape[1])), np.cumsum(ratio, axis=0)])
-    b = np.arange(rows + 1)
-    near_lo, near_hi = np.clip(b - gap, 0, rows), np.clip(b + gap, 0, rows)
-    lo, hi = np.clip(b - gap - band, 0, rows), np.clip(b + gap + band, 0, rows)
-    return (cum[hi] - cum[near_hi]) - (cum[near_lo] - cum[lo])
 
 
 def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int) -> np.ndarray:
@@ -235,7 +210,11 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     if calm:
         y = refine_on_mirror(image, y, radius, max(3, int(round(p.refine_depth * height))), 5)
     else:
-        y = refine_on_contrast(image, y, radius, max(2, int(round(1.0 / scale))))
+        y = refine_on_water_model(image, y, max(8, int(round(p.strip_radius / scale))))
+        # the model's boundary lies 1-2 rows inside the water (its features are blurred
+        # and the water mixture is tighter than the land's): snap to the colour step there
+        one = max(2, int(round(1.0 / scale)))
+        y = refine_on_contrast(image, y, one, one)
     return found(np.clip(y, 0.0, float(height)), model, {"water_ratio": ratio})
 
 

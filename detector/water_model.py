@@ -40,7 +40,12 @@ TENSOR_SIGMA = 1.0  # structure-tensor window, working pixels
 GRADIENT_CAP_QUANTILE = 0.95  # gradients are clamped at this quantile of their magnitude
 
 
-def pixel_features(image: np.ndarray, work_width: int) -> tuple[np.ndarray, float]:
+def pixel_features(
+    image: np.ndarray,
+    work_width: int,
+    colour_sigma: float = 1.0,
+    tensor_sigma: float = TENSOR_SIGMA,
+) -> tuple[np.ndarray, float]:
     """Features of a ``work_width``-wide copy of ``image``: ``(h, w, 5) float32`` and the scale.
 
     Parameters
@@ -49,6 +54,9 @@ def pixel_features(image: np.ndarray, work_width: int) -> tuple[np.ndarray, floa
         RGB.
     work_width : int
         Width of the working copy (its height keeps the aspect ratio, at least 16).
+    colour_sigma, tensor_sigma : float
+        Gaussian blur of the colour before L*a*b*, and the structure-tensor window,
+        working pixels (0: none).
 
     Returns
     -------
@@ -64,7 +72,8 @@ def pixel_features(image: np.ndarray, work_width: int) -> tuple[np.ndarray, floa
     rows = max(16, int(round(height * scale)))
     small = cv2.resize(image, (work_width, rows), interpolation=cv2.INTER_AREA)
     small = small.astype(np.float32) / 255.0
-    lab = cv2.cvtColor(cv2.GaussianBlur(small, (0, 0), 1.0), cv2.COLOR_RGB2Lab)
+    blurred = cv2.GaussianBlur(small, (0, 0), colour_sigma) if colour_sigma > 0 else small
+    lab = cv2.cvtColor(blurred, cv2.COLOR_RGB2Lab)
     luma = cv2.cvtColor(small, cv2.COLOR_RGB2Lab)[..., 0]
     gx = cv2.Sobel(luma, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(luma, cv2.CV_32F, 0, 1, ksize=3)
@@ -72,8 +81,10 @@ def pixel_features(image: np.ndarray, work_width: int) -> tuple[np.ndarray, floa
     # tensor window's tails do not make the rows next to an edge look textured
     cap = float(np.quantile(np.hypot(gx, gy), GRADIENT_CAP_QUANTILE)) + 1e-3
     gx, gy = np.clip(gx, -cap, cap), np.clip(gy, -cap, cap)
-    jxx = cv2.GaussianBlur(gx * gx, (0, 0), TENSOR_SIGMA)
-    jyy = cv2.GaussianBlur(gy * gy, (0, 0), TENSOR_SIGMA)
+    jxx, jyy = gx * gx, gy * gy
+    if tensor_sigma > 0:
+        jxx = cv2.GaussianBlur(jxx, (0, 0), tensor_sigma)
+        jyy = cv2.GaussianBlur(jyy, (0, 0), tensor_sigma)
     energy = 10.0 * np.log10(1.0 + jxx + jyy)
     anisotropy = 10.0 * np.log10((1.0 + jyy) / (1.0 + jxx))
     feats = np.stack([lab[..., 0], lab[..., 1], lab[..., 2], energy, anisotropy], axis=-1)
