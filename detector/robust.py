@@ -45,20 +45,14 @@ import cv2
 import numpy as np
 
 from .base import Outcome, found, not_found, register
-from .cues import band_contrasts, mirror_symmetry
+from .fast_cues import highpass, min_band_contrast, mirror_concordance, pad_columns
 from .global_line import pattern_search
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
+from .robust_search import CubicRows, block_sums, max_over_rows
 from .shadow import region_rgb_means, tam_attenuation
 from .sky import sky_bottom, sky_mask
 
 #: Score of a row boundary inside the sky (a penalty: below any possible evidence).
-
-
-def maximum_filter1d(*args, **kwargs):
-    """``scipy.ndimage.maximum_filter1d``, imported on first use (fast start-up)."""
-    from scipy.ndimage import maximum_filter1d as impl
-
-    return impl(*args, **kwargs)
 
 
 FORBIDDEN = -2.0
@@ -162,7 +156,8 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
 
     Both cues pool ``window`` columns, so they are computed on column pairs averaged
     (half the work, the windows still span ``window`` px) and repeated back to full
-    width; frames narrower than 64 px are used as they are.
+    width; frames narrower than 64 px are used as they are. The cues are those of
+    :mod:`detector.cues`, computed in whole-plane OpenCV passes (:mod:`detector.fast_cues`).
     """
     h, w = image.shape[:2]
     gray = luma(image)
@@ -170,35 +165,40 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     halve = w >= 64
     win = max(1, p.window // 2) if halve else p.window
     g, c = (_pairs(a) for a in (gray, chroma)) if halve else (gray, chroma)
+    # centred features keep the float32 window sums accurate (the cues ignore offsets)
+    g, c = (np.subtract(a, np.float32(a.mean()), dtype=np.float32) for a in (g, c))
+    g_pad, c_pad = pad_columns(g, win), pad_columns(c, win)
     # mirror cue on the horizontally high-passed gray image: the mirror image of a bank
     # (trunks, crowns, bushes) varies along the row, while a horizontally uniform
     # profile (ripples seen at grazing angles, a smooth brightness extremum) is
     # symmetric about many rows without being a reflection
-    highpass = g - cv2.boxFilter(g, -1, (win, 1), borderType=cv2.BORDER_REFLECT)
-    mirror = mirror_symmetry(highpass, p.mirror_rows, win, p.mirror_floor)
+    hp_pad = pad_columns(highpass(g, g_pad, win), win)
+    mirror = mirror_concordance(hp_pad, p.mirror_rows, win, p.mirror_floor)
     # two band heights, the smaller contrast counts: a boundary between two extended
     # regions shows at both, a periodic texture (ripples) only at the small one
-    feats, floors = [g, c], [p.luma_floor, p.chroma_floor]
-    small, large = band_contrasts(feats, floors, (p.band_rows, 3 * p.band_rows), win)
-    contrast = np.minimum(small, large, out=small)
-    score = np.multiply(contrast, np.float32(p.contrast_weight), out=large)
-    score = np.add(mirror, score, out=score)  # mirror + contrast_weight * contrast
-    if halve:
-        score = np.repeat(score, 2, axis=1)
+    contrast = min_band_contrast([g_pad, c_pad], [p.luma_floor, p.chroma_floor], p.band_rows, win)
+    score = cv2.scaleAdd(contrast, float(p.contrast_weight), mirror)  # mirror + weight * contrast
+    if halve:  # each pair's evidence to both of its columns (nearest-neighbour x2)
+        score = cv2.resize(score, (2 * score.shape[1], h + 1), interpolation=cv2.INTER_NEAREST)
         if w % 2:
             score = np.concatenate((score, score[:, -1:]), axis=1)
     sky = sky_mask(image, gray=gray, chroma=chroma) if p.remove_sky else np.zeros((h, w), bool)
     if sky.any():
-        score[np.arange(h + 1)[:, None] < sky_bottom(sky)[None, :]] = FORBIDDEN
+        rows = np.arange(h + 1, dtype=np.intp)[:, None]
+        np.copyto(score, np.float32(FORBIDDEN), where=rows < sky_bottom(sky)[None, :])
     diags = {"gray": gray, "sky": sky, "mirror": mirror, "contrast": contrast, "evidence": score}
     return Evidence(score, sky, ~sky, diags)
 
 
 def _pairs(a: np.ndarray) -> np.ndarray:
-    """Mean of neighbouring column pairs (a trailing odd column is dropped), float32."""
+    """Mean of neighbouring column pairs (a trailing odd column is dropped), float32.
+
+    ``cv2.resize`` with ``INTER_AREA`` at exactly half the width: ``(a + b) / 2`` per pair,
+    the same float32 values as the two-slice numpy form, in one pass.
+    """
     a = np.asarray(a, dtype=np.float32)
-    w2 = 2 * (a.shape[1] // 2)
-    return (a[:, 0:w2:2] + a[:, 1:w2:2]) * np.float32(0.5)
+    w2 = a.shape[1] // 2
+    return cv2.resize(a[:, : 2 * w2], (w2, a.shape[0]), interpolation=cv2.INTER_AREA)
 
 
 def _line_rows(yl: np.ndarray, yr: np.ndarray, x: np.ndarray, width: int) -> np.ndarray:
@@ -385,33 +385,33 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     n_rows, w = score.shape
     h = n_rows - 1
     starts = np.arange(0, w, p.block)
-    block_sum = np.add.reduceat(score, starts, axis=1)  # (H + 1, B)
+    block_sum, pair_sum = block_sums(score, p.block)  # (H + 1, B), (H + 1, ceil(B / 2))
+    block_table = block_sum.astype(np.float64).ravel()  # float64 gathers: exact sums
 
     t_coarse = _block_centres(starts, w)
 
     def coarse(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
         """``(yl, yr) -> minus the evidence`` of lines on the ``block``-column blocks."""
         idx = _block_index(yl, yr, t_coarse, h)
-        return -np.take(block_sum.ravel(), idx).sum(axis=1, dtype=np.float64)
+        return -np.take(block_table, idx).sum(axis=1)
 
     # exhaustive stage on blocks twice as wide, each block seeing its best evidence within
     # half a grid step, so a narrow mirror peak between two grid lines is not lost
-    wide = starts[::2]
     reach = int(p.coarse_step // 2) * 2 + 1
-    wide_sum = maximum_filter1d(np.add.reduceat(score, wide, axis=1), reach, axis=0)
+    wide_sum = max_over_rows(pair_sum, reach)
     x = np.arange(w) + 0.5
-    padded = pad_rows(score)
+    cubic = CubicRows(score)
 
     def fine(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
-        return -interpolated_total(score, _line_rows(yl, yr, x, w), padded)
+        return -cubic.totals(_line_rows(yl, yr, x, w))
 
     # every line with end rows on the coarse grid; the gathers depend on the frame's size
     # only, so they are built once per size (in passes of lines: small temporaries)
     yl, yr, idx = _exhaustive_lines(h, w, p.block, float(p.coarse_step))
-    flat = wide_sum.ravel()
+    flat = wide_sum.astype(np.float64).ravel()
     energy = np.concatenate(
         [
-            -np.take(flat, idx[i : i + _LINES_PER_PASS]).sum(axis=1, dtype=np.float64)
+            -np.take(flat, idx[i : i + _LINES_PER_PASS]).sum(axis=1)
             for i in range(0, yl.size, _LINES_PER_PASS)
         ]
     )

@@ -1,0 +1,206 @@
+"""The two local cues of :mod:`detector.cues`, computed in few whole-plane OpenCV passes.
+
+Used by ``line-robust`` and ``curve-robust`` (:func:`detector.robust.evidence_map`);
+:func:`detector.cues.mirror_symmetry` and :func:`detector.cues.band_contrasts` stay the
+reference definitions (and ``learned-synth``'s features). The results agree with them to
+float32 rounding (``tests/detector/test_detector_fast_cues.py``); they are not the same
+bit for bit, because the sums are formed in another order:
+
+* **Horizontal pooling** over ``win`` columns (OpenCV's ``BORDER_REFLECT``, window
+  ``j - win // 2 .. j + win - 1 - win // 2``) is done on planes padded once with the
+  reflected columns, as sums of shifted column slices (binary doubling: 3 additions
+  for 8 columns) instead of ``cv2.boxFilter`` (a running sum, ~7x slower per plane).
+  Every per-column quantity of the mirror cue is computed on the padded plane, so the
+  padded columns hold exactly the reflected columns' values.
+* **Mirror concordance in closed form.** With ``S = sum g``, ``Q = sum g^2`` and ``T =
+  sum (i + 1/2 - y) g_i`` over the ``2 K`` rows of a window and ``P = sum_k a_k b_k`` (the
+  products of the k-th rows above and below), removing the window mean ``m = S / 2K``
+  and the odd linear trend ``s = T / (2 st)`` (``st = sum_k tau_k^2 = K^3/3 - K/12``)
+  leaves ``cov = P - S^2 / 4K + T^2 / 4 st`` and ``v_above + v_below = Q - S^2 / 2K -
+  T^2 / 2 st``: the concordance ``2 cov / (v_above + v_below + floors)`` needs 4 window
+  sums, not 10 prefix-sum differences and ~40 passes.
+* **Band contrast with the squares shared.** ``e = sum_f d^2 / D`` with ``d = S_above -
+  S_below`` and ``D = n (T_above + T_below) - S_above^2 - S_below^2 + n^2 floor^2`` (the
+  means' form multiplied by ``n^2``; ``n = win h_rows`` pixels per band), so each row
+  band's ``n T - S^2`` is formed once and serves as "above" and as "below". The two
+  heights' contrasts enter only through ``min``, and ``e / (1 + e)`` is increasing, so
+  the minimum is taken before the mapping.
+
+The variances are not clamped at 0: they are sums of squares, negative only by float32
+rounding far below the noise floors that are added to them.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+
+def window_sums(a: np.ndarray, n: int, axis: int) -> np.ndarray:
+    """Sums of ``n`` consecutive entries along ``axis`` of a 2-D array (binary doubling).
+
+    Parameters
+    ----------
+    a : (R, C) ndarray of float32, C-contiguous
+    n : int
+        Window length, ``1 <= n <= a.shape[axis]``.
+    axis : {0, 1}
+        0: down the columns, output ``(R - n + 1, C)``. 1: along the rows, output ``(R,
+        C)`` whose last ``n - 1`` columns are not defined (the sums run over the rows
+        flattened, so every addition is one contiguous pass; the windows that would
+        wrap into the next row are the ones left undefined).
+
+    Returns
+    -------
+    ndarray of float32
+        Entry ``i`` sums entries ``i .. i + n - 1`` along ``axis``.
+    """
+    if a.ndim != 2 or axis not in (0, 1) or not 1 <= n <= a.shape[axis]:
+        raise ValueError(f"need a 2-D array and 1 <= n <= its length, got {a.shape}, {n}")
+    if axis == 1:
+        flat = np.ascontiguousarray(a).reshape(-1)
+        out = np.empty(a.shape, dtype=np.float32)
+        _sums_1d(flat, int(n), out.reshape(-1)[: flat.size - n + 1])
+        out[-1, a.shape[1] - n + 1 :] = 0.0
+        return out
+    out = np.empty((a.shape[0] - n + 1, a.shape[1]), dtype=np.float32)
+    _sums_1d(a, int(n), out)
+    return out
+
+
+def _sums_1d(a: np.ndarray, n: int, out: np.ndarray) -> None:
+    """``out[i] = a[i] + ... + a[i + n - 1]`` along the first axis (``len(out) = len(a) - n + 1``).
+
+    Sums of 2, 4, 8, ... entries by doubling, then one block per binary digit of ``n``
+    added into ``out`` (the largest block as its two halves, so it is never formed):
+    ``floor(log2 n) + popcount(n) - 1`` passes (a copy for ``n = 1``).
+    """
+    m = out.shape[0]
+    parts, offset, length, rest = [], 0, 1, n
+    while rest:  # (length, offset) of the blocks that make up a window, short ones first
+        if rest & 1:
+            parts.append((length, offset))
+            offset += length
+        rest >>= 1
+        length *= 2
+    top, top_offset = parts.pop()
+    if top > 1:
+        parts += [(top // 2, top_offset), (top // 2, top_offset + top // 2)]
+    else:
+        parts.append((top, top_offset))
+    blocks = {1: a}
+    length = 1
+    while length < parts[-1][0]:
+        prev = blocks[length]
+        blocks[2 * length] = np.add(prev[: prev.shape[0] - length], prev[length:])
+        length *= 2
+    if len(parts) == 1:
+        np.copyto(out, a[:m])
+        return
+    (l0, o0), (l1, o1) = parts[0], parts[1]
+    np.add(blocks[l0][o0 : o0 + m], blocks[l1][o1 : o1 + m], out=out)
+    for length, offset in parts[2:]:
+        np.add(out, blocks[length][offset : offset + m], out=out)
+
+
+def pad_columns(a: np.ndarray, win: int) -> np.ndarray:
+    """``a`` with ``win // 2`` reflected columns on the left and ``win - 1 - win // 2`` on the
+    right (OpenCV ``BORDER_REFLECT``), so :func:`window_sums` along the columns gives
+    ``cv2.boxFilter(a, -1, (win, 1), normalize=False, borderType=cv2.BORDER_REFLECT)``."""
+    left = win // 2
+    return cv2.copyMakeBorder(a, 0, 0, left, win - 1 - left, cv2.BORDER_REFLECT)
+
+
+def highpass(g: np.ndarray, g_padded: np.ndarray, win: int) -> np.ndarray:
+    """``g`` minus its mean over ``win`` columns (``g_padded = pad_columns(g, win)``), (H, W)."""
+    w = g.shape[1]
+    return cv2.scaleAdd(window_sums(g_padded, win, 1)[:, :w], -1.0 / win, g)
+
+
+def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: float) -> np.ndarray:
+    """:func:`detector.cues.mirror_symmetry` of a plane padded by :func:`pad_columns`.
+
+    Parameters
+    ----------
+    hp_padded : (H, W + win - 1) ndarray of float32
+        The (high-passed) gray plane with its reflected columns.
+    k_rows, win, floor : int, int, float
+        As :func:`detector.cues.mirror_symmetry`.
+
+    Returns
+    -------
+    (H + 1, W) ndarray of float32
+        ``max(0, concordance)``; 0 within ``k_rows`` of the top and bottom.
+    """
+    h, wp = hp_padded.shape
+    w, kk = wp - win + 1, int(k_rows)
+    out = np.zeros((h + 1, w), dtype=np.float32)
+    if h < 2 * kk or kk < 1:
+        return out
+    n = h - 2 * kk + 1  # boundaries y = kk .. h - kk; window rows y - kk .. y + kk - 1
+    g = hp_padded
+    both = np.zeros((2 * n, wp), dtype=np.float32)  # cov rows, then variance rows
+    cov, var = both[:n], both[n:]
+    for k in range(kk):  # P = sum_k a_k b_k (k-th row above and below the boundary)
+        cv2.accumulateProduct(g[kk - 1 - k : kk - 1 - k + n], g[kk + k : kk + k + n], cov)
+    s = window_sums(g, 2 * kk, 0)
+    np.copyto(var, window_sums(cv2.multiply(g, g), 2 * kk, 0))
+    ramp = (np.arange(2 * kk, dtype=np.float32) + np.float32(0.5 - kk))[:, None]
+    t = cv2.filter2D(g, -1, ramp, anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:n]
+    st = kk**3 / 3.0 - kk / 12.0  # sum of tau_k^2, tau_k = k + 1/2
+    s2, t2 = cv2.multiply(s, s), cv2.multiply(t, t)
+    cv2.scaleAdd(s2, -0.25 / kk, cov, dst=cov)
+    cv2.scaleAdd(t2, 0.25 / st, cov, dst=cov)
+    cv2.addWeighted(s2, -0.5 / kk, var, 1.0, 2.0 * floor * floor * kk, dst=var)
+    cv2.scaleAdd(t2, -0.5 / st, var, dst=var)
+    pooled = window_sums(both, win, 1)
+    ratio = cv2.divide(pooled[:n], pooled[n:], scale=2.0)
+    np.maximum(ratio[:, :w], 0.0, out=out[kk : kk + n])
+    return out
+
+
+def min_band_contrast(
+    features: list[np.ndarray], floors: list[float], h_rows: int, win: int
+) -> np.ndarray:
+    """``min`` of :func:`detector.cues.band_contrasts` at heights ``h_rows`` and ``3 h_rows``.
+
+    Parameters
+    ----------
+    features : list of (H, W + win - 1) ndarray of float32
+        Feature planes, centred (mean subtracted) and padded by :func:`pad_columns`.
+    floors : list of float
+        Noise floor of each feature's standard deviation.
+    h_rows, win : int
+        Rows of the small band, columns pooled.
+
+    Returns
+    -------
+    (H + 1, W) ndarray of float32
+        ``m / (1 + m)``, ``m`` the smaller of the two heights' ``e``; 0 within ``3 h_rows``
+        of the top and bottom.
+    """
+    h, wp = features[0].shape
+    w, hh = wp - win + 1, int(h_rows)
+    out = np.zeros((h + 1, w), dtype=np.float32)
+    if h < 6 * hh or hh < 1:
+        return out
+    lo, nk = 3 * hh, h - 6 * hh + 1  # boundaries k = lo .. lo + nk - 1
+    e = [np.zeros((nk, wp), dtype=np.float32) for _ in range(2)]
+    for f, fl in zip(features, floors, strict=True):
+        s1 = window_sums(window_sums(f, win, 1), hh, 0)  # band sums, rows r .. r + hh - 1
+        q1 = window_sums(window_sums(cv2.multiply(f, f), win, 1), hh, 0)
+        for e_h, height in zip(e, (hh, 3 * hh), strict=True):
+            if height == hh:
+                s, q = s1, q1
+            else:  # three small bands stacked
+                s = s1[: -2 * hh] + s1[hh:-hh] + s1[2 * hh :]
+                q = q1[: -2 * hh] + q1[hh:-hh] + q1[2 * hh :]
+            n = float(win * height)
+            u = cv2.addWeighted(q, n, cv2.multiply(s, s), -1.0, 0.0)  # n T - S^2 per band
+            above, below = slice(lo - height, lo - height + nk), slice(lo, lo + nk)
+            den = cv2.addWeighted(u[above], 1.0, u[below], 1.0, n * n * fl * fl)
+            d = cv2.subtract(s[above], s[below])
+            e_h += cv2.divide(cv2.multiply(d, d), den)
+    m = np.minimum(e[0], e[1], out=e[0])
+    out[lo : lo + nk] = cv2.divide(m, cv2.add(m, 1.0))[:, :w]
+    return out
