@@ -157,16 +157,24 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     Both cues pool ``window`` columns, so they are computed on column pairs averaged
     (half the work, the windows still span ``window`` px) and repeated back to full
     width; frames narrower than 64 px are used as they are. The cues are those of
-    :mod:`detector.cues`, computed in whole-plane OpenCV passes (:mod:`detector.fast_cues`).
+    :mod:`detector.cues`, computed in whole-plane OpenCV passes (:mod:`detector.fast_cues`),
+    and only on the rows below the sky's lowest extent across the frame (with the rows
+    their windows reach above): above, every boundary is forbidden, and the diagnostic
+    ``mirror`` and ``contrast`` maps hold 0 there.
     """
     h, w = image.shape[:2]
     gray = luma(image)
     chroma = log_chromaticity(image, p.offsets, p.eta)
-    halve = w >= 64
-    win = max(1, p.window // 2) if halve else p.window
-    g, c = (_pairs(a) for a in (gray, chroma)) if halve else (gray, chroma)
+    sky = sky_mask(image, gray=gray, chroma=chroma) if p.remove_sky else np.zeros((h, w), bool)
+    bottom = sky_bottom(sky)  # (W,): boundaries above bottom[j] are forbidden in column j
+    # the cues only for the rows below the sky's lowest extent in every column (what
+    # they need of the rows above included): the boundaries above are all forbidden
+    first = max(0, int(bottom.min()) - max(p.mirror_rows, 3 * p.band_rows))
+    pool = POOL_COLUMNS if w >= 32 * POOL_COLUMNS else 1
+    win = max(1, p.window // pool)
+    g, c = (_pooled(a, pool) for a in (gray, chroma))
     # centred features keep the float32 window sums accurate (the cues ignore offsets)
-    g, c = (np.subtract(a, np.float32(a.mean()), dtype=np.float32) for a in (g, c))
+    g, c = (np.subtract(a[first:], np.float32(a.mean()), dtype=np.float32) for a in (g, c))
     g_pad, c_pad = pad_columns(g, win), pad_columns(c, win)
     # mirror cue on the horizontally high-passed gray image: the mirror image of a bank
     # (trunks, crowns, bushes) varies along the row, while a horizontally uniform
@@ -177,28 +185,41 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     # two band heights, the smaller contrast counts: a boundary between two extended
     # regions shows at both, a periodic texture (ripples) only at the small one
     contrast = min_band_contrast([g_pad, c_pad], [p.luma_floor, p.chroma_floor], p.band_rows, win)
-    score = cv2.scaleAdd(contrast, float(p.contrast_weight), mirror)  # mirror + weight * contrast
-    if halve:  # each pair's evidence to both of its columns (nearest-neighbour x2)
-        score = cv2.resize(score, (2 * score.shape[1], h + 1), interpolation=cv2.INTER_NEAREST)
-        if w % 2:
-            score = np.concatenate((score, score[:, -1:]), axis=1)
-    sky = sky_mask(image, gray=gray, chroma=chroma) if p.remove_sky else np.zeros((h, w), bool)
-    if sky.any():
-        rows = np.arange(h + 1, dtype=np.intp)[:, None]
-        np.copyto(score, np.float32(FORBIDDEN), where=rows < sky_bottom(sky)[None, :])
+    below = cv2.scaleAdd(contrast, float(p.contrast_weight), mirror)  # mirror + weight * contrast
+    score = np.empty((h + 1, w), dtype=np.float32)
+    score[:first] = FORBIDDEN
+    if pool > 1:  # each pooled column's evidence to all of its columns (nearest neighbour)
+        size = (pool * below.shape[1], below.shape[0])
+        cv2.resize(below, size, dst=score[first:, : size[0]], interpolation=cv2.INTER_NEAREST)
+        score[first:, size[0] :] = score[first:, size[0] - 1 : size[0]]
+    else:
+        score[first:] = below
+    last = int(bottom.max())  # rows first .. last - 1: forbidden above each column's bottom
+    if last > first:
+        rows = np.arange(first, last, dtype=np.intp)[:, None]
+        np.copyto(score[first:last], np.float32(FORBIDDEN), where=rows < bottom[None, :])
+    mirror, contrast = (
+        np.concatenate((np.zeros((first, a.shape[1]), a.dtype), a)) for a in (mirror, contrast)
+    )
     diags = {"gray": gray, "sky": sky, "mirror": mirror, "contrast": contrast, "evidence": score}
     return Evidence(score, sky, ~sky, diags)
 
 
-def _pairs(a: np.ndarray) -> np.ndarray:
-    """Mean of neighbouring column pairs (a trailing odd column is dropped), float32.
+#: Columns averaged per evidence column (frames at least ``32`` times as wide).
+POOL_COLUMNS = 2
 
-    ``cv2.resize`` with ``INTER_AREA`` at exactly half the width: ``(a + b) / 2`` per pair,
-    the same float32 values as the two-slice numpy form, in one pass.
+
+def _pooled(a: np.ndarray, pool: int) -> np.ndarray:
+    """Mean of groups of ``pool`` neighbouring columns (trailing columns dropped), float32.
+
+    ``cv2.resize`` with ``INTER_AREA`` at exactly ``1 / pool`` of the width; for pairs that
+    is ``(a + b) / 2``, the same float32 values as the two-slice numpy form.
     """
     a = np.asarray(a, dtype=np.float32)
-    w2 = a.shape[1] // 2
-    return cv2.resize(a[:, : 2 * w2], (w2, a.shape[0]), interpolation=cv2.INTER_AREA)
+    if pool == 1:
+        return a
+    wp = a.shape[1] // pool
+    return cv2.resize(a[:, : pool * wp], (wp, a.shape[0]), interpolation=cv2.INTER_AREA)
 
 
 def _line_rows(yl: np.ndarray, yr: np.ndarray, x: np.ndarray, width: int) -> np.ndarray:
@@ -477,8 +498,12 @@ def conclude_robust(
 def prepare_evidence(image: np.ndarray, p: RobustParams) -> tuple[Evidence | None, Outcome | None]:
     """Evidence map, or an early ``no_waterline`` when the sky leaves nothing to search."""
     ev = evidence_map(image, p)
-    w = image.shape[1]
-    if not (ev.score > FORBIDDEN).any(axis=0).any() or ev.domain.mean() < 0.02:
+    h, w = image.shape[:2]
+    # the forbidden rows of a column are those above its lowest sky pixel, so its last
+    # row boundary is allowed unless its evidence is NaN: the full test is only a fallback
+    allowed = bool((ev.score[-1] > FORBIDDEN).any()) or bool((ev.score > FORBIDDEN).any())
+    n_domain = h * w - cv2.countNonZero(ev.sky.view(np.uint8))
+    if not allowed or n_domain < 0.02 * h * w:
         return None, not_found(w, "the sky fills the frame: nothing to search", {}, ev.diagnostics)
     return ev, None
 

@@ -6,9 +6,9 @@
   same values as ``scipy.ndimage.maximum_filter1d`` in its default ``reflect`` mode,
   whose reflected rows never raise a maximum, without importing scipy).
 * :class:`CubicRows`: :func:`detector.robust.interpolated_total` for many lines, with the
-  Catmull-Rom coefficients of each pair of rows computed once (in chunks of rows, on
-  first use) instead of once per line and column; the cubic is then evaluated by
-  Horner's rule. The values agree with :func:`~detector.robust.interpolated_total` to
+  Catmull-Rom coefficients of each pair of rows computed once, in a band of rows that
+  follows the lines asked for, instead of once per line and column; the cubic is then
+  evaluated by Horner's rule. The values agree with :func:`~detector.robust.interpolated_total` to
   float rounding (``tests/detector/test_detector_fast_cues.py``).
 """
 
@@ -77,46 +77,57 @@ def max_over_rows(table: np.ndarray, reach: int) -> np.ndarray:
 class CubicRows:
     """``sum_j score_j(y_j)`` with Catmull-Rom interpolation between rows, for many boundaries.
 
+    The coefficients are held for a band of rows that follows the boundaries asked for
+    (``margin`` rows on each side of them, per column), and the band is rebuilt around
+    the new boundaries when one leaves it; a coefficient's value does not depend on the
+    band it is computed in, so neither do the totals.
+
     Parameters
     ----------
     score : (H + 1, W) ndarray of float32
         Per-column evidence of each row boundary.
-    chunk : int
-        Rows whose coefficients are computed together on first use.
+    margin : int
+        Rows kept on each side of the boundaries a band is built for.
     """
 
-    def __init__(self, score: np.ndarray, chunk: int = 16) -> None:
+    def __init__(self, score: np.ndarray, margin: int = 4) -> None:
         n_rows, w = score.shape
         # first row repeated once above, last row twice below (as detector.robust.pad_rows)
         self._padded = np.concatenate((score[:1], score, score[-1:], score[-1:]), axis=0)
-        self._coef = np.empty((n_rows, w, 4), dtype=np.float64)
-        self._done = np.zeros(-(-n_rows // chunk), dtype=bool)
-        self._chunk, self._n_rows, self._w = chunk, n_rows, w
+        self._n_rows, self._w, self._margin = n_rows, w, int(margin)
         self._cols = np.arange(w)
+        self._base = np.zeros(w, dtype=np.intp)
+        self._coef = np.empty((0, w, 4))  # band row i, column j: segment base_j + i
 
-    def _fill(self, first: int, last: int) -> None:
-        """Coefficients of segments ``first .. last`` (segment ``k``: rows ``k - 1 .. k + 2``)."""
-        c = self._chunk
-        for i in np.flatnonzero(~self._done[first // c : last // c + 1]) + first // c:
-            a, b = i * c, min((i + 1) * c, self._n_rows)
-            p = self._padded[a : b + 3].astype(np.float64)
-            p0, p1, p2, p3 = p[:-3], p[1:-2], p[2:-1], p[3:]
-            coef = self._coef[a:b]
-            coef[..., 0] = p1
-            coef[..., 1] = 0.5 * (p2 - p0)
-            coef[..., 2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
-            coef[..., 3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
-            self._done[i] = True
+    def _build(self, k: np.ndarray) -> None:
+        """Band covering segments ``k`` ``(L, W)`` with ``margin`` rows to spare."""
+        lo, hi = k.min(axis=0), k.max(axis=0)
+        height = min(int((hi - lo).max()) + 2 * self._margin + 1, self._n_rows)
+        self._base = np.clip(lo - self._margin, 0, self._n_rows - height)
+        seg = self._base + np.arange(height)[:, None]  # (height, W) segments
+        flat = self._padded.ravel()
+        p0, p1, p2, p3 = (
+            flat[(seg + t) * self._w + self._cols].astype(np.float64) for t in range(4)
+        )
+        coef = np.empty((height, self._w, 4))
+        coef[..., 0] = p1
+        coef[..., 1] = 0.5 * (p2 - p0)
+        coef[..., 2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
+        coef[..., 3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
+        self._coef = coef
 
     def totals(self, y: np.ndarray) -> np.ndarray:
         """Summed interpolated evidence ``(L,)`` of boundaries ``y`` ``(L, W)`` (clipped)."""
         if y.ndim != 2 or y.shape[1] != self._w:
             raise ValueError(f"need boundaries (L, {self._w}), got {y.shape}")
         yc = np.clip(y, 0.0, self._n_rows - 1.0)
-        k = np.minimum(yc.astype(np.intp), self._n_rows - 1)  # floor (yc >= 0)
+        k = np.minimum(yc.astype(np.intp), self._n_rows - 1)  # segment: floor(yc), yc >= 0
         u = yc - k
-        self._fill(int(k.min()), int(k.max()))
-        c = self._coef.reshape(-1, 4)[k * self._w + self._cols]  # (L, W, 4)
+        i = k - self._base
+        if i.min() < 0 or i.max() >= self._coef.shape[0]:
+            self._build(k)
+            i = k - self._base
+        c = self._coef.reshape(-1, 4)[i * self._w + self._cols]  # (L, W, 4)
         val = c[..., 3] * u
         val += c[..., 2]
         val *= u

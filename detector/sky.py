@@ -63,8 +63,9 @@ def sky_mask(
         levels per pixel.
     min_area : float
         A top-connected component smaller than this share of the frame is not sky.
-    gray, chroma : (H, W) ndarray of float, optional
-        Precomputed BT.601 luma and eq. (5) values of ``image`` (computed when omitted).
+    gray, chroma : (H, W) ndarray of float32, optional
+        Precomputed BT.601 luma and eq. (5) values of ``image`` (computed when omitted;
+        other float types are converted to float32).
 
     Returns
     -------
@@ -74,13 +75,22 @@ def sky_mask(
     validate_image(image)
     gray = luma(image) if gray is None else gray
     chroma = log_chromaticity(image) if chroma is None else chroma
-    gray8 = np.clip(gray + 0.5, 0, 255).astype(np.uint8)
+    gray = np.asarray(gray, dtype=np.float32)
+    chroma = np.asarray(chroma, dtype=np.float32)
+    gray8 = np.clip(np.add(gray, np.float32(0.5)), 0, 255).astype(np.uint8)
     otsu, _ = cv2.threshold(gray8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
     smooth = cv2.GaussianBlur(gray, (0, 0), 1.0)
     gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
-    grad = cv2.magnitude(gx, gy) * 0.125  # Sobel 3x3 sums 8 pixel differences
-    cand = (gray > otsu) & (chroma <= max_chroma) & (grad <= max_gradient)
+    # Sobel 3x3 sums 8 pixel differences: magnitude / 8 <= max_gradient, without the
+    # division (x / 8 is exact in float32, so both tests are the same); the bounds are
+    # float32, as numpy compares a float32 plane with a Python float
+    grad_ok = cv2.compare(cv2.magnitude(gx, gy), 8.0 * float(np.float32(max_gradient)), cv2.CMP_LE)
+    cand = cv2.bitwise_and(
+        cv2.compare(gray, float(np.float32(otsu)), cv2.CMP_GT),
+        cv2.compare(chroma, float(np.float32(max_chroma)), cv2.CMP_LE),
+    )
+    cand = np.bitwise_and(cv2.bitwise_and(cand, grad_ok), 1).view(bool)  # 0 / 255 -> 0 / 1
     if not cand[0].any():
         return np.zeros(cand.shape, dtype=bool)
     return _top_components(cand, min_area * cand.size)
