@@ -73,7 +73,8 @@ def _sums_1d(a: np.ndarray, n: int, out: np.ndarray) -> None:
 
     Sums of 2, 4, 8, ... entries by doubling, then one block per binary digit of ``n``
     added into ``out`` (the largest block as its two halves, so it is never formed):
-    ``floor(log2 n) + popcount(n) - 1`` passes (a copy for ``n = 1``).
+    ``floor(log2 n) + popcount(n) - 1`` passes (a copy for ``n = 1``). ``cv2.add``, not
+    ``np.add``: numpy's loop is ~3x slower on operands one float32 apart.
     """
     m = out.shape[0]
     parts, offset, length, rest = [], 0, 1, n
@@ -92,15 +93,15 @@ def _sums_1d(a: np.ndarray, n: int, out: np.ndarray) -> None:
     length = 1
     while length < parts[-1][0]:
         prev = blocks[length]
-        blocks[2 * length] = np.add(prev[: prev.shape[0] - length], prev[length:])
+        blocks[2 * length] = cv2.add(prev[: prev.shape[0] - length], prev[length:])
         length *= 2
     if len(parts) == 1:
         np.copyto(out, a[:m])
         return
     (l0, o0), (l1, o1) = parts[0], parts[1]
-    np.add(blocks[l0][o0 : o0 + m], blocks[l1][o1 : o1 + m], out=out)
+    cv2.add(blocks[l0][o0 : o0 + m], blocks[l1][o1 : o1 + m], dst=out)
     for length, offset in parts[2:]:
-        np.add(out, blocks[length][offset : offset + m], out=out)
+        cv2.add(out, blocks[length][offset : offset + m], dst=out)
 
 
 def pad_columns(a: np.ndarray, win: int) -> np.ndarray:
@@ -181,26 +182,27 @@ def min_band_contrast(
     """
     h, wp = features[0].shape
     w, hh = wp - win + 1, int(h_rows)
-    out = np.zeros((h + 1, w), dtype=np.float32)
+    out = np.zeros((h + 1, wp), dtype=np.float32)
     if h < 6 * hh or hh < 1:
-        return out
+        return out[:, :w]
     lo, nk = 3 * hh, h - 6 * hh + 1  # boundaries k = lo .. lo + nk - 1
-    e = [np.zeros((nk, wp), dtype=np.float32) for _ in range(2)]
+    e = [None, None]
+    n1 = float(win * hh)
     for f, fl in zip(features, floors, strict=True):
         s1 = window_sums(window_sums(f, win, 1), hh, 0)  # band sums, rows r .. r + hh - 1
-        q1 = window_sums(window_sums(cv2.multiply(f, f), win, 1), hh, 0)
-        for e_h, height in zip(e, (hh, 3 * hh), strict=True):
-            if height == hh:
-                s, q = s1, q1
-            else:  # three small bands stacked
-                s = s1[: -2 * hh] + s1[hh:-hh] + s1[2 * hh :]
-                q = q1[: -2 * hh] + q1[hh:-hh] + q1[2 * hh :]
+        # minus n T of each band (T: sum of squares), so that adding S^2 gives -(n T - S^2)
+        q1 = window_sums(window_sums(cv2.multiply(f, f, scale=-n1), win, 1), hh, 0)
+        s3 = cv2.add(cv2.add(s1[: -2 * hh], s1[hh:-hh]), s1[2 * hh :])  # three bands stacked
+        q3 = cv2.addWeighted(q1[: -2 * hh], 3.0, q1[hh:-hh], 3.0, 0.0)  # n = 3 n1: minus n T
+        cv2.scaleAdd(q1[2 * hh :], 3.0, q3, dst=q3)
+        for i, (s, q, height) in enumerate(((s1, q1, hh), (s3, q3, 3 * hh))):
             n = float(win * height)
-            u = cv2.addWeighted(q, n, cv2.multiply(s, s), -1.0, 0.0)  # n T - S^2 per band
+            cv2.accumulateSquare(s, q)  # q = S^2 - n T: minus n^2 times the band's variance
             above, below = slice(lo - height, lo - height + nk), slice(lo, lo + nk)
-            den = cv2.addWeighted(u[above], 1.0, u[below], 1.0, n * n * fl * fl)
+            den = cv2.addWeighted(q[above], -1.0, q[below], -1.0, n * n * fl * fl)
             d = cv2.subtract(s[above], s[below])
-            e_h += cv2.divide(cv2.multiply(d, d), den)
+            ratio = cv2.divide(cv2.multiply(d, d), den)
+            e[i] = ratio if e[i] is None else cv2.add(e[i], ratio, dst=e[i])
     m = np.minimum(e[0], e[1], out=e[0])
-    out[lo : lo + nk] = cv2.divide(m, cv2.add(m, 1.0))[:, :w]
-    return out
+    cv2.divide(m, cv2.add(m, 1.0), dst=out[lo : lo + nk])
+    return out[:, :w]

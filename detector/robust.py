@@ -210,16 +210,15 @@ POOL_COLUMNS = 2
 
 
 def _pooled(a: np.ndarray, pool: int) -> np.ndarray:
-    """Mean of groups of ``pool`` neighbouring columns (trailing columns dropped), float32.
-
-    ``cv2.resize`` with ``INTER_AREA`` at exactly ``1 / pool`` of the width; for pairs that
-    is ``(a + b) / 2``, the same float32 values as the two-slice numpy form.
-    """
+    """Mean of groups of ``pool`` neighbouring columns (trailing columns dropped), float32."""
     a = np.asarray(a, dtype=np.float32)
     if pool == 1:
         return a
-    wp = a.shape[1] // pool
-    return cv2.resize(a[:, : pool * wp], (wp, a.shape[0]), interpolation=cv2.INTER_AREA)
+    wp = pool * (a.shape[1] // pool)
+    out = np.add(a[:, 0:wp:pool], a[:, 1:wp:pool])
+    for k in range(2, pool):
+        out += a[:, k:wp:pool]
+    return np.multiply(out, np.float32(1.0 / pool), out=out)
 
 
 def _line_rows(yl: np.ndarray, yr: np.ndarray, x: np.ndarray, width: int) -> np.ndarray:

@@ -79,18 +79,28 @@ def sky_mask(
     chroma = np.asarray(chroma, dtype=np.float32)
     gray8 = np.clip(np.add(gray, np.float32(0.5)), 0, 255).astype(np.uint8)
     otsu, _ = cv2.threshold(gray8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
-    smooth = cv2.GaussianBlur(gray, (0, 0), 1.0)
-    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)
-    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)
+    bright_blue = cv2.bitwise_and(
+        cv2.compare(gray, float(np.float32(otsu)), cv2.CMP_GT),
+        cv2.compare(chroma, float(np.float32(max_chroma)), cv2.CMP_LE),
+    )
+    # a component touching the top cannot cross a row without candidates: below the
+    # first such row nothing is sky, and the gradient is needed only above it (the blur
+    # reaches 4 rows and the Sobel 1 row below a pixel, so 5 rows more keep it exact)
+    per_row = cv2.reduce(bright_blue, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
+    empty = np.flatnonzero(per_row == 0)
+    stop = int(empty[0]) if empty.size else gray.shape[0]
+    if stop == 0:
+        return np.zeros(gray.shape, dtype=bool)
+    smooth = cv2.GaussianBlur(gray[: stop + 5], (0, 0), 1.0)
+    gx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3)[:stop]
+    gy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3)[:stop]
     # Sobel 3x3 sums 8 pixel differences: magnitude / 8 <= max_gradient, without the
     # division (x / 8 is exact in float32, so both tests are the same); the bounds are
     # float32, as numpy compares a float32 plane with a Python float
     grad_ok = cv2.compare(cv2.magnitude(gx, gy), 8.0 * float(np.float32(max_gradient)), cv2.CMP_LE)
-    cand = cv2.bitwise_and(
-        cv2.compare(gray, float(np.float32(otsu)), cv2.CMP_GT),
-        cv2.compare(chroma, float(np.float32(max_chroma)), cv2.CMP_LE),
-    )
-    cand = np.bitwise_and(cv2.bitwise_and(cand, grad_ok), 1).view(bool)  # 0 / 255 -> 0 / 1
+    cand = np.zeros(gray.shape, dtype=np.uint8)
+    np.bitwise_and(cv2.bitwise_and(bright_blue[:stop], grad_ok), 1, out=cand[:stop])
+    cand = cand.view(bool)  # 0 / 255 -> 0 / 1
     if not cand[0].any():
         return np.zeros(cand.shape, dtype=bool)
     return _top_components(cand, min_area * cand.size)
