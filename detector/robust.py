@@ -39,7 +39,7 @@ survive and replace the rest:
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -48,8 +48,8 @@ from .base import Outcome, found, not_found, register
 from .fast_cues import highpass, min_band_contrast, mirror_concordance, pad_columns
 from .global_line import pattern_search
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
-from .robust_search import CubicRows, block_sums, max_over_rows
-from .shadow import region_rgb_means, tam_attenuation
+from .robust_search import CubicRows, band_rows, block_sums, max_over_rows
+from .shadow import tam_attenuation
 from .sky import sky_bottom, sky_mask
 
 #: Score of a row boundary inside the sky (a penalty: below any possible evidence).
@@ -143,12 +143,16 @@ class Evidence:
     domain : (H, W) ndarray of bool
         Pixels outside the sky.
     diagnostics : dict
+    cache : dict
+        Per-image memo of :func:`shadow_score` (the candidates and the final line often
+        have the same bands).
     """
 
     score: np.ndarray
     sky: np.ndarray
     domain: np.ndarray
     diagnostics: dict
+    cache: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
@@ -268,28 +272,54 @@ def interpolated_total(
 
 
 def shadow_score(
-    image: np.ndarray, domain: np.ndarray, y: np.ndarray, p: RobustParams
+    image: np.ndarray,
+    domain: np.ndarray,
+    y: np.ndarray,
+    p: RobustParams,
+    cache: dict | None = None,
 ) -> tuple[float, list[float]]:
     """Soft eq. (6) on bands of ``shadow_rows`` rows on each side of ``y``: ``(s, d/R)``.
 
     ``s`` is 1 when every channel's ``d/R`` lies in ``[eps1, eps2]``, ``2 ** -(log2 distance
     to the box)`` for the worst channel otherwise, and 0 when a channel of the lower
-    band is not darker (``d <= 0``) or a band is empty.
+    band is not darker (``d <= 0``) or a band is empty. A row ``i`` is in a band when
+    ``|i + 1/2 - y| <= shadow_rows``, above the boundary when ``i + 1/2 < y``. With a
+    ``cache`` (one per image and domain), boundaries whose bands hold the same rows are
+    scored once (the score depends on those rows only).
     """
-    finite = np.isfinite(y)
-    if not finite.any():
-        return 0.0, [0.0, 0.0, 0.0]
-    # only the rows the bands can reach take part: the same pixels, sums and counts as on
-    # the whole frame (a row i is in a band when |i + 1/2 - y| <= shadow_rows)
+    first, up_stop, down_first, stop = band_rows(y, p.shadow_rows)
+    key = None
+    if cache is not None:
+        key = b"".join(a.tobytes() for a in (first, up_stop, down_first, stop))
+        if key in cache:
+            return cache[key]
+    out = _shadow_from_bands(image, domain, (first, up_stop, down_first, stop), p)
+    if key is not None:
+        cache[key] = out
+    return out
+
+
+def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, list[float]]:
+    """:func:`shadow_score` of the bands ``bounds`` (:func:`band_rows`)."""
+    first, up_stop, down_first, stop = bounds
     h = image.shape[0]
-    top = int(np.clip(np.floor(y[finite].min()) - p.shadow_rows - 1, 0, h))
-    bottom = int(np.clip(np.ceil(y[finite].max()) + p.shadow_rows + 1, top, h))
-    if bottom == top:
+    has = stop > first
+    if not has.any():
         return 0.0, [0.0, 0.0, 0.0]
-    rows = np.arange(top, bottom, dtype=np.float64)[:, None] + 0.5
-    yy = np.where(finite, y, -1e9)
-    band = domain[top:bottom] & (np.abs(rows - yy[None, :]) <= p.shadow_rows)
-    mean_u, mean_d, n_u, n_d = region_rgb_means(image[top:bottom], band, yy - top)
+    # only the rows the bands reach take part: the same pixels as on the whole frame
+    top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
+    if bottom <= top:
+        return 0.0, [0.0, 0.0, 0.0]
+    rows = np.arange(top, bottom, dtype=np.int64)[:, None]
+    dom = domain[top:bottom]
+    crop = image[top:bottom]
+    means, counts = [], []
+    for lo, hi in ((first, up_stop), (down_first, stop)):
+        mask = ((rows >= lo) & (rows < hi) & dom).view(np.uint8)
+        n = cv2.countNonZero(mask)
+        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
+        counts.append(n)
+    (mean_u, mean_d), (n_u, n_d) = means, counts
     if min(n_u, n_d) == 0:
         return 0.0, [0.0, 0.0, 0.0]
     ratio = (mean_u - mean_d) / tam_attenuation(mean_d, p.alpha, p.beta)
@@ -444,7 +474,7 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
         if any(max(abs(left - r[1]), abs(right - r[2])) < 0.5 for r in ranked):
             continue  # converged onto a line already ranked
         y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
-        s, _ = shadow_score(image, ev.domain, y, p)
+        s, _ = shadow_score(image, ev.domain, y, p, ev.cache)
         evidence = -e / w
         ranked.append((evidence * (1.0 + p.shadow_weight * s), left, right, evidence, s))
     ranked.sort(key=lambda t: -t[0])
@@ -473,7 +503,7 @@ def conclude_robust(
         per_col = interpolated_total(ev.score, yi) / w
     else:
         per_col = interpolated_total(ev.score[:, use], yi[use]) / max(int(use.sum()), 1)
-    s, ratio = shadow_score(image, ev.domain, np.where(use, y, np.nan), p)
+    s, ratio = shadow_score(image, ev.domain, np.where(use, y, np.nan), p, ev.cache)
     model.update(
         evidence=round(float(per_col), 6) if use.any() else 0.0,
         shadow_score=round(s, 6),

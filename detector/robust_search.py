@@ -97,7 +97,7 @@ class CubicRows:
         self._n_rows, self._w, self._margin = n_rows, w, int(margin)
         self._cols = np.arange(w)
         self._base = np.zeros(w, dtype=np.intp)
-        self._coef = np.empty((0, w, 4))  # band row i, column j: segment base_j + i
+        self._coef = np.empty((4, 0, w))  # coefficient, band row i, column j: segment base_j + i
 
     def _build(self, k: np.ndarray) -> None:
         """Band covering segments ``k`` ``(L, W)`` with ``margin`` rows to spare."""
@@ -109,29 +109,71 @@ class CubicRows:
         p0, p1, p2, p3 = (
             flat[(seg + t) * self._w + self._cols].astype(np.float64) for t in range(4)
         )
-        coef = np.empty((height, self._w, 4))
-        coef[..., 0] = p1
-        coef[..., 1] = 0.5 * (p2 - p0)
-        coef[..., 2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
-        coef[..., 3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
+        coef = np.empty((4, height, self._w))
+        coef[0] = p1
+        coef[1] = 0.5 * (p2 - p0)
+        coef[2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
+        coef[3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
         self._coef = coef
 
     def totals(self, y: np.ndarray) -> np.ndarray:
         """Summed interpolated evidence ``(L,)`` of boundaries ``y`` ``(L, W)`` (clipped)."""
         if y.ndim != 2 or y.shape[1] != self._w:
             raise ValueError(f"need boundaries (L, {self._w}), got {y.shape}")
-        yc = np.clip(y, 0.0, self._n_rows - 1.0)
-        k = np.minimum(yc.astype(np.intp), self._n_rows - 1)  # segment: floor(yc), yc >= 0
+        yc = np.minimum(np.maximum(y, 0.0), self._n_rows - 1.0)
+        k = yc.astype(np.intp)  # segment: floor(yc), yc >= 0
+        np.minimum(k, self._n_rows - 1, out=k)
         u = yc - k
         i = k - self._base
-        if i.min() < 0 or i.max() >= self._coef.shape[0]:
+        if i.min() < 0 or i.max() >= self._coef.shape[1]:
             self._build(k)
             i = k - self._base
-        c = self._coef.reshape(-1, 4)[i * self._w + self._cols]  # (L, W, 4)
-        val = c[..., 3] * u
-        val += c[..., 2]
-        val *= u
-        val += c[..., 1]
-        val *= u
-        val += c[..., 0]
-        return val.sum(axis=-1)
+        i *= self._w
+        i += self._cols
+        c0, c1, c2, c3 = (plane.ravel().take(i) for plane in self._coef)
+        c3 *= u  # Horner: c0 + u (c1 + u (c2 + u c3))
+        c3 += c2
+        c3 *= u
+        c3 += c1
+        c3 *= u
+        c3 += c0
+        return c3.sum(axis=-1)
+
+
+def _first_at_least(y: np.ndarray, offset: float, guess: np.ndarray) -> np.ndarray:
+    """Smallest integer row ``i`` with ``(i + 0.5) - y >= offset`` in float64 arithmetic.
+
+    ``guess`` is within one row of it; the float test itself decides, so the bound is
+    exactly the one the elementwise comparison on every row would give.
+    """
+    i = np.where((guess - 0.5) - y >= offset, guess - 1, guess)
+    return np.where((i + 0.5) - y < offset, i + 1, i)
+
+
+def band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
+    """Per column, the rows of the bands above and below a boundary, as half-open ranges.
+
+    Row ``i`` is in a band when ``|(i + 0.5) - y| <= half_rows`` and above the boundary when
+    ``i + 0.5 < y`` (float64 tests, the same as :func:`detector.robust.shadow_score`'s).
+
+    Parameters
+    ----------
+    y : (W,) ndarray of float64
+        Boundary rows; a NaN column has empty bands.
+    half_rows : float
+        Rows of each band.
+
+    Returns
+    -------
+    up_first, up_stop, down_first, down_stop : (W,) ndarray of int64
+        Rows ``up_first .. up_stop - 1`` above, ``down_first .. down_stop - 1`` below.
+    """
+    finite = np.isfinite(y)
+    yf = np.where(finite, y, 0.0)
+    r = float(half_rows)
+    first = _first_at_least(yf, -r, np.ceil(yf - r - 0.5).astype(np.int64))
+    # (i + 0.5) - y <= r for i < stop: stop is the first row with (i + 0.5) - y > r
+    stop = _first_at_least(yf, np.nextafter(r, np.inf), np.floor(yf + r - 0.5).astype(np.int64) + 1)
+    mid = _first_at_least(yf, 0.0, np.ceil(yf - 0.5).astype(np.int64))  # first row not above
+    first, stop = np.where(finite, first, 0), np.where(finite, stop, 0)
+    return first, np.minimum(mid, stop), np.maximum(mid, first), stop
