@@ -206,3 +206,59 @@ def min_band_contrast(
     m = np.minimum(e[0], e[1], out=e[0])
     cv2.divide(m, cv2.add(m, 1.0), dst=out[lo : lo + nk])
     return out[:, :w]
+
+
+#: Bytes of one float32 plane of a row tile of :func:`local_cues`.
+TILE_BYTES = 1 << 18
+
+
+def local_cues(
+    g: np.ndarray,
+    c: np.ndarray,
+    win: int,
+    mirror: tuple[int, float],
+    band: tuple[int, tuple[float, float]],
+    tile_bytes: int = TILE_BYTES,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mirror concordance and band contrast of every row boundary, in tiles of rows.
+
+    Each boundary depends only on the ``max(K, 3 h_rows)`` rows on either side of it, so
+    the planes are processed in bands of rows with that overlap (~12 live planes of a
+    tile then stay in a core's L2 cache: 1.25x faster at 1280x720). Every pass works row
+    by row, so the values are those of the whole plane, up to a few float32 ulp where
+    ``cv2.filter2D`` takes another code path for a tile's last rows.
+
+    Parameters
+    ----------
+    g, c : (H, W) ndarray of float32
+        Centred gray and chromaticity planes.
+    win : int
+        Columns pooled.
+    mirror : (int, float)
+        ``(k_rows, floor)`` of :func:`mirror_concordance`.
+    band : (int, (float, float))
+        ``(h_rows, (gray floor, chroma floor))`` of :func:`min_band_contrast`.
+    tile_bytes : int
+        Size of one float32 plane of a tile.
+
+    Returns
+    -------
+    mirror, contrast : (H + 1, W) ndarray of float32
+        :func:`mirror_concordance` of the high-passed ``g`` and :func:`min_band_contrast`
+        of ``(g, c)``.
+    """
+    h, w = g.shape
+    (k_rows, floor), (h_rows, floors) = mirror, band
+    margin = max(int(k_rows), 3 * int(h_rows))
+    step = max(4 * margin, tile_bytes // (4 * (w + win - 1)))  # boundaries per tile
+    out_m = np.empty((h + 1, w), dtype=np.float32)
+    out_c = np.empty((h + 1, w), dtype=np.float32)
+    for o0 in range(0, h + 1, step):
+        o1 = min(h + 1, o0 + step)
+        a, b = max(0, o0 - margin), min(h, o1 + margin - 1)  # rows these boundaries reach
+        g_pad, c_pad = pad_columns(g[a:b], win), pad_columns(c[a:b], win)
+        hp_pad = pad_columns(highpass(g[a:b], g_pad, win), win)
+        m = mirror_concordance(hp_pad, k_rows, win, floor)
+        ct = min_band_contrast([g_pad, c_pad], list(floors), h_rows, win)
+        out_m[o0:o1], out_c[o0:o1] = m[o0 - a : o1 - a], ct[o0 - a : o1 - a]
+    return out_m, out_c

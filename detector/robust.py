@@ -45,7 +45,7 @@ import cv2
 import numpy as np
 
 from .base import Outcome, found, not_found, register
-from .fast_cues import highpass, min_band_contrast, mirror_concordance, pad_columns
+from .fast_cues import local_cues
 from .global_line import pattern_search
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
 from .robust_search import CubicRows, band_rows, block_sums, max_over_rows
@@ -179,16 +179,19 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     g, c = (_pooled(a, pool) for a in (gray, chroma))
     # centred features keep the float32 window sums accurate (the cues ignore offsets)
     g, c = (np.subtract(a[first:], np.float32(a.mean()), dtype=np.float32) for a in (g, c))
-    g_pad, c_pad = pad_columns(g, win), pad_columns(c, win)
     # mirror cue on the horizontally high-passed gray image: the mirror image of a bank
     # (trunks, crowns, bushes) varies along the row, while a horizontally uniform
     # profile (ripples seen at grazing angles, a smooth brightness extremum) is
-    # symmetric about many rows without being a reflection
-    hp_pad = pad_columns(highpass(g, g_pad, win), win)
-    mirror = mirror_concordance(hp_pad, p.mirror_rows, win, p.mirror_floor)
-    # two band heights, the smaller contrast counts: a boundary between two extended
-    # regions shows at both, a periodic texture (ripples) only at the small one
-    contrast = min_band_contrast([g_pad, c_pad], [p.luma_floor, p.chroma_floor], p.band_rows, win)
+    # symmetric about many rows without being a reflection; band contrast at two band
+    # heights, the smaller counts: a boundary between two extended regions shows at
+    # both, a periodic texture (ripples) only at the small one
+    mirror, contrast = local_cues(
+        g,
+        c,
+        win,
+        (p.mirror_rows, p.mirror_floor),
+        (p.band_rows, (p.luma_floor, p.chroma_floor)),
+    )
     below = cv2.scaleAdd(contrast, float(p.contrast_weight), mirror)  # mirror + weight * contrast
     score = np.empty((h + 1, w), dtype=np.float32)
     score[:first] = FORBIDDEN
