@@ -439,14 +439,14 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     h = n_rows - 1
     starts = np.arange(0, w, p.block)
     block_sum, pair_sum = block_sums(score, p.block)  # (H + 1, B), (H + 1, ceil(B / 2))
-    block_table = block_sum.astype(np.float64).ravel()  # float64 gathers: exact sums
+    block_table = block_sum.ravel()
 
     t_coarse = _block_centres(starts, w)
 
     def coarse(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
         """``(yl, yr) -> minus the evidence`` of lines on the ``block``-column blocks."""
         idx = _block_index(yl, yr, t_coarse, h)
-        return -np.take(block_table, idx).sum(axis=1)
+        return -np.take(block_table, idx).sum(axis=1, dtype=np.float64)
 
     # exhaustive stage on blocks twice as wide, each block seeing its best evidence within
     # half a grid step, so a narrow mirror peak between two grid lines is not lost
@@ -461,10 +461,10 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     # every line with end rows on the coarse grid; the gathers depend on the frame's size
     # only, so they are built once per size (in passes of lines: small temporaries)
     yl, yr, idx = _exhaustive_lines(h, w, p.block, float(p.coarse_step))
-    flat = wide_sum.astype(np.float64).ravel()
+    flat = wide_sum.ravel()
     energy = np.concatenate(
         [
-            -np.take(flat, idx[i : i + _LINES_PER_PASS]).sum(axis=1)
+            -np.take(flat, idx[i : i + _LINES_PER_PASS]).sum(axis=1, dtype=np.float64)
             for i in range(0, yl.size, _LINES_PER_PASS)
         ]
     )
