@@ -304,7 +304,7 @@ def shadow_score(
 
 def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, list[float]]:
     """:func:`shadow_score` of the bands ``bounds`` (:func:`band_rows`)."""
-    first, up_stop, down_first, stop = bounds
+    first, up_stop, down_first, stop = (a.astype(np.int32) for a in bounds)
     h = image.shape[0]
     has = stop > first
     if not has.any():
@@ -313,7 +313,7 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
     top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
     if bottom <= top:
         return 0.0, [0.0, 0.0, 0.0]
-    rows = np.arange(top, bottom, dtype=np.int64)[:, None]
+    rows = np.arange(top, bottom, dtype=np.int32)[:, None]
     dom = domain[top:bottom]
     crop = image[top:bottom]
     means, counts = [], []

@@ -164,6 +164,10 @@ def sky_bottom(sky: np.ndarray) -> np.ndarray:
     (W,) ndarray of int
         ``k`` such that rows ``>= k`` hold no sky in that column.
     """
-    h = sky.shape[0]
-    has = sky.any(axis=0)
-    return np.where(has, h - np.argmax(sky[::-1], axis=0), 0).astype(np.intp)
+    rows = np.flatnonzero(sky.any(axis=1))
+    if rows.size == 0:
+        return np.zeros(sky.shape[1], dtype=np.intp)
+    top = sky[: rows[-1] + 1]  # the rows down to the lowest sky pixel: the same answer
+    h = top.shape[0]
+    has = top.any(axis=0)
+    return np.where(has, h - np.argmax(top[::-1], axis=0), 0).astype(np.intp)
