@@ -219,6 +219,7 @@ def local_cues(
     mirror: tuple[int, float],
     band: tuple[int, tuple[float, float]],
     tile_bytes: int = TILE_BYTES,
+    out: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Mirror concordance and band contrast of every row boundary, in tiles of rows.
 
@@ -240,6 +241,8 @@ def local_cues(
         ``(h_rows, (gray floor, chroma floor))`` of :func:`min_band_contrast`.
     tile_bytes : int
         Size of one float32 plane of a tile.
+    out : pair of (H + 1, W) ndarray of float32, optional
+        Where to write the two results (views of larger arrays, for instance).
 
     Returns
     -------
@@ -251,8 +254,11 @@ def local_cues(
     (k_rows, floor), (h_rows, floors) = mirror, band
     margin = max(int(k_rows), 3 * int(h_rows))
     step = max(4 * margin, tile_bytes // (4 * (w + win - 1)))  # boundaries per tile
-    out_m = np.empty((h + 1, w), dtype=np.float32)
-    out_c = np.empty((h + 1, w), dtype=np.float32)
+    if out is None:
+        out = (np.empty((h + 1, w), dtype=np.float32), np.empty((h + 1, w), dtype=np.float32))
+    out_m, out_c = out
+    if out_m.shape != (h + 1, w) or out_c.shape != (h + 1, w):
+        raise ValueError(f"out must hold two ({h + 1}, {w}) planes")
     for o0 in range(0, h + 1, step):
         o1 = min(h + 1, o0 + step)
         a, b = max(0, o0 - margin), min(h, o1 + margin - 1)  # rows these boundaries reach

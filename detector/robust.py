@@ -185,14 +185,18 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     # symmetric about many rows without being a reflection; band contrast at two band
     # heights, the smaller counts: a boundary between two extended regions shows at
     # both, a periodic texture (ripples) only at the small one
-    mirror, contrast = local_cues(
+    mirror = np.zeros((h + 1, g.shape[1]), dtype=np.float32)  # diagnostics: 0 above `first`
+    contrast = np.zeros_like(mirror)
+    local_cues(
         g,
         c,
         win,
         (p.mirror_rows, p.mirror_floor),
         (p.band_rows, (p.luma_floor, p.chroma_floor)),
+        out=(mirror[first:], contrast[first:]),
     )
-    below = cv2.scaleAdd(contrast, float(p.contrast_weight), mirror)  # mirror + weight * contrast
+    # mirror + weight * contrast
+    below = cv2.scaleAdd(contrast[first:], float(p.contrast_weight), mirror[first:])
     score = np.empty((h + 1, w), dtype=np.float32)
     score[:first] = FORBIDDEN
     if pool > 1:  # each pooled column's evidence to all of its columns (nearest neighbour)
@@ -205,9 +209,6 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     if last > first:
         rows = np.arange(first, last, dtype=np.intp)[:, None]
         np.copyto(score[first:last], np.float32(FORBIDDEN), where=rows < bottom[None, :])
-    mirror, contrast = (
-        np.concatenate((np.zeros((first, a.shape[1]), a.dtype), a)) for a in (mirror, contrast)
-    )
     diags = {"gray": gray, "sky": sky, "mirror": mirror, "contrast": contrast, "evidence": score}
     return Evidence(score, sky, ~sky, diags)
 
