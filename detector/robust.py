@@ -48,8 +48,7 @@ from .base import Outcome, found, not_found, register
 from .fast_cues import local_cues
 from .global_line import pattern_search
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
-from .robust_search import CubicRows, band_rows, block_sums, max_over_rows
-from .shadow import tam_attenuation
+from .robust_search import CubicRows, block_sums, max_over_rows, shadow_score
 from .sky import sky_bottom, sky_mask
 
 #: Score of a row boundary inside the sky (a penalty: below any possible evidence).
@@ -273,65 +272,6 @@ def interpolated_total(
         + u * u * u * (1.5 * (p1 - p2) + 0.5 * (p3 - p0))
     )
     return cubic.sum(axis=-1)
-
-
-def shadow_score(
-    image: np.ndarray,
-    domain: np.ndarray,
-    y: np.ndarray,
-    p: RobustParams,
-    cache: dict | None = None,
-) -> tuple[float, list[float]]:
-    """Soft eq. (6) on bands of ``shadow_rows`` rows on each side of ``y``: ``(s, d/R)``.
-
-    ``s`` is 1 when every channel's ``d/R`` lies in ``[eps1, eps2]``, ``2 ** -(log2 distance
-    to the box)`` for the worst channel otherwise, and 0 when a channel of the lower
-    band is not darker (``d <= 0``) or a band is empty. A row ``i`` is in a band when
-    ``|i + 1/2 - y| <= shadow_rows``, above the boundary when ``i + 1/2 < y``. With a
-    ``cache`` (one per image and domain), boundaries whose bands hold the same rows are
-    scored once (the score depends on those rows only).
-    """
-    first, up_stop, down_first, stop = band_rows(y, p.shadow_rows)
-    key = None
-    if cache is not None:
-        key = b"".join(a.tobytes() for a in (first, up_stop, down_first, stop))
-        if key in cache:
-            return cache[key]
-    out = _shadow_from_bands(image, domain, (first, up_stop, down_first, stop), p)
-    if key is not None:
-        cache[key] = out
-    return out
-
-
-def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, list[float]]:
-    """:func:`shadow_score` of the bands ``bounds`` (:func:`band_rows`)."""
-    first, up_stop, down_first, stop = (a.astype(np.int32) for a in bounds)
-    h = image.shape[0]
-    has = stop > first
-    if not has.any():
-        return 0.0, [0.0, 0.0, 0.0]
-    # only the rows the bands reach take part: the same pixels as on the whole frame
-    top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
-    if bottom <= top:
-        return 0.0, [0.0, 0.0, 0.0]
-    rows = np.arange(top, bottom, dtype=np.int32)[:, None]
-    dom = domain[top:bottom]
-    crop = image[top:bottom]
-    means, counts = [], []
-    for lo, hi in ((first, up_stop), (down_first, stop)):
-        mask = ((rows >= lo) & (rows < hi) & dom).view(np.uint8)
-        n = cv2.countNonZero(mask)
-        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
-        counts.append(n)
-    (mean_u, mean_d), (n_u, n_d) = means, counts
-    if min(n_u, n_d) == 0:
-        return 0.0, [0.0, 0.0, 0.0]
-    ratio = (mean_u - mean_d) / tam_attenuation(mean_d, p.alpha, p.beta)
-    if np.any(ratio <= 0):
-        return 0.0, [round(float(r), 4) for r in ratio]
-    lo = np.log2(max(p.eps1, 1e-12) / ratio)
-    dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
-    return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]
 
 
 #: Lines per pass of the exhaustive stage (keeps its temporaries near 128 KiB).

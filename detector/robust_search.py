@@ -5,6 +5,8 @@
 * :func:`max_over_rows`: the running maximum over ``reach`` rows (``cv2.dilate``; the
   same values as ``scipy.ndimage.maximum_filter1d`` in its default ``reflect`` mode,
   whose reflected rows never raise a maximum, without importing scipy).
+* :func:`shadow_score`: the soft eq. (6) score of ``line-robust`` on bands given as
+  per-column row ranges (:func:`shadow_band_rows`), memoised per image.
 * :class:`CubicRows`: :func:`detector.robust.interpolated_total` for many lines, with the
   Catmull-Rom coefficients of each pair of rows computed once, in a band of rows that
   follows the lines asked for, instead of once per line and column; the cubic is then
@@ -14,8 +16,15 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import cv2
 import numpy as np
+
+from .shadow import tam_attenuation
+
+if TYPE_CHECKING:
+    from .robust import RobustParams
 
 
 def block_sums(score: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
@@ -150,11 +159,11 @@ def _first_at_least(y: np.ndarray, offset: float, guess: np.ndarray) -> np.ndarr
     return np.where((i + 0.5) - y < offset, i + 1, i)
 
 
-def band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
+def shadow_band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
     """Per column, the rows of the bands above and below a boundary, as half-open ranges.
 
     Row ``i`` is in a band when ``|(i + 0.5) - y| <= half_rows`` and above the boundary when
-    ``i + 0.5 < y`` (float64 tests, the same as :func:`detector.robust.shadow_score`'s).
+    ``i + 0.5 < y`` (the float64 tests that defined the bands of :func:`shadow_score`).
 
     Parameters
     ----------
@@ -177,3 +186,62 @@ def band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
     mid = _first_at_least(yf, 0.0, np.ceil(yf - 0.5).astype(np.int64))  # first row not above
     first, stop = np.where(finite, first, 0), np.where(finite, stop, 0)
     return first, np.minimum(mid, stop), np.maximum(mid, first), stop
+
+
+def shadow_score(
+    image: np.ndarray,
+    domain: np.ndarray,
+    y: np.ndarray,
+    p: RobustParams,
+    cache: dict | None = None,
+) -> tuple[float, list[float]]:
+    """Soft eq. (6) on bands of ``shadow_rows`` rows on each side of ``y``: ``(s, d/R)``.
+
+    ``s`` is 1 when every channel's ``d/R`` lies in ``[eps1, eps2]``, ``2 ** -(log2 distance
+    to the box)`` for the worst channel otherwise, and 0 when a channel of the lower
+    band is not darker (``d <= 0``) or a band is empty. A row ``i`` is in a band when
+    ``|i + 1/2 - y| <= shadow_rows``, above the boundary when ``i + 1/2 < y``. With a
+    ``cache`` (one per image and domain), boundaries whose bands hold the same rows are
+    scored once (the score depends on those rows only).
+    """
+    first, up_stop, down_first, stop = shadow_band_rows(y, p.shadow_rows)
+    key = None
+    if cache is not None:
+        key = b"".join(a.tobytes() for a in (first, up_stop, down_first, stop))
+        if key in cache:
+            return cache[key]
+    out = _shadow_from_bands(image, domain, (first, up_stop, down_first, stop), p)
+    if key is not None:
+        cache[key] = out
+    return out
+
+
+def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, list[float]]:
+    """:func:`shadow_score` of the bands ``bounds`` (:func:`shadow_band_rows`)."""
+    first, up_stop, down_first, stop = (a.astype(np.int32) for a in bounds)
+    h = image.shape[0]
+    has = stop > first
+    if not has.any():
+        return 0.0, [0.0, 0.0, 0.0]
+    # only the rows the bands reach take part: the same pixels as on the whole frame
+    top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
+    if bottom <= top:
+        return 0.0, [0.0, 0.0, 0.0]
+    rows = np.arange(top, bottom, dtype=np.int32)[:, None]
+    dom = domain[top:bottom]
+    crop = image[top:bottom]
+    means, counts = [], []
+    for lo, hi in ((first, up_stop), (down_first, stop)):
+        mask = ((rows >= lo) & (rows < hi) & dom).view(np.uint8)
+        n = cv2.countNonZero(mask)
+        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
+        counts.append(n)
+    (mean_u, mean_d), (n_u, n_d) = means, counts
+    if min(n_u, n_d) == 0:
+        return 0.0, [0.0, 0.0, 0.0]
+    ratio = (mean_u - mean_d) / tam_attenuation(mean_d, p.alpha, p.beta)
+    if np.any(ratio <= 0):
+        return 0.0, [round(float(r), 4) for r in ratio]
+    lo = np.log2(max(p.eps1, 1e-12) / ratio)
+    dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
+    return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]

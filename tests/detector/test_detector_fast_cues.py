@@ -30,7 +30,7 @@ from detector.robust import (
     interpolated_total,
     shadow_score,
 )
-from detector.robust_search import CubicRows, band_rows, block_sums, max_over_rows
+from detector.robust_search import CubicRows, block_sums, max_over_rows, shadow_band_rows
 from detector.sky import sky_bottom, sky_mask
 from detector.synthetic import make_scene
 
@@ -165,7 +165,7 @@ def test_block_sums_and_row_maxima_equal_reduceat_and_scipy(width, block):
         )
 
 
-def test_band_rows_are_the_rows_the_float_tests_select():
+def test_shadow_band_rows_are_the_rows_the_float_tests_select():
     rng = np.random.default_rng(5)
     rows = np.arange(-40, 160)[:, None]
     for trial in range(60):
@@ -178,7 +178,7 @@ def test_band_rows_are_the_rows_the_float_tests_select():
         r = float(rng.choice([16, 3, 2.5]))
         yy = np.where(np.isfinite(y), y, -1e9)
         band, above = np.abs(rows + 0.5 - yy) <= r, rows + 0.5 < yy
-        up0, up1, down0, down1 = band_rows(y, r)
+        up0, up1, down0, down1 = shadow_band_rows(y, r)
         np.testing.assert_array_equal((rows >= up0) & (rows < up1), band & above)
         np.testing.assert_array_equal((rows >= down0) & (rows < down1), band & ~above)
 
