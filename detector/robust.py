@@ -39,26 +39,19 @@ survive and replace the rest:
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
 from .base import Outcome, found, not_found, register
-from .cues import band_contrasts, mirror_symmetry
+from .fast_cues import local_cues
 from .global_line import pattern_search
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
-from .shadow import region_rgb_means, tam_attenuation
+from .robust_search import CubicRows, block_sums, max_over_rows, shadow_score
 from .sky import sky_bottom, sky_mask
 
 #: Score of a row boundary inside the sky (a penalty: below any possible evidence).
-
-
-def maximum_filter1d(*args, **kwargs):
-    """``scipy.ndimage.maximum_filter1d``, imported on first use (fast start-up)."""
-    from scipy.ndimage import maximum_filter1d as impl
-
-    return impl(*args, **kwargs)
 
 
 FORBIDDEN = -2.0
@@ -149,12 +142,16 @@ class Evidence:
     domain : (H, W) ndarray of bool
         Pixels outside the sky.
     diagnostics : dict
+    cache : dict
+        Per-image memo of :func:`shadow_score` (the candidates and the final line often
+        have the same bands).
     """
 
     score: np.ndarray
     sky: np.ndarray
     domain: np.ndarray
     diagnostics: dict
+    cache: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
@@ -162,43 +159,73 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
 
     Both cues pool ``window`` columns, so they are computed on column pairs averaged
     (half the work, the windows still span ``window`` px) and repeated back to full
-    width; frames narrower than 64 px are used as they are.
+    width; frames narrower than 64 px are used as they are. The cues are those of
+    :mod:`detector.cues`, computed in whole-plane OpenCV passes (:mod:`detector.fast_cues`),
+    and only on the rows below the sky's lowest extent across the frame (with the rows
+    their windows reach above): above, every boundary is forbidden, and the diagnostic
+    ``mirror`` and ``contrast`` maps hold 0 there.
     """
     h, w = image.shape[:2]
     gray = luma(image)
     chroma = log_chromaticity(image, p.offsets, p.eta)
-    halve = w >= 64
-    win = max(1, p.window // 2) if halve else p.window
-    g, c = (_pairs(a) for a in (gray, chroma)) if halve else (gray, chroma)
+    sky = sky_mask(image, gray=gray, chroma=chroma) if p.remove_sky else np.zeros((h, w), bool)
+    bottom = sky_bottom(sky)  # (W,): boundaries above bottom[j] are forbidden in column j
+    # the cues only for the rows below the sky's lowest extent in every column (what
+    # they need of the rows above included): the boundaries above are all forbidden
+    first = max(0, int(bottom.min()) - max(p.mirror_rows, 3 * p.band_rows))
+    pool = POOL_COLUMNS if w >= 32 * POOL_COLUMNS else 1
+    win = max(1, p.window // pool)
+    g, c = (_pooled(a, pool) for a in (gray, chroma))
+    # centred features keep the float32 window sums accurate (the cues ignore offsets)
+    g, c = (np.subtract(a[first:], np.float32(a.mean()), dtype=np.float32) for a in (g, c))
     # mirror cue on the horizontally high-passed gray image: the mirror image of a bank
     # (trunks, crowns, bushes) varies along the row, while a horizontally uniform
     # profile (ripples seen at grazing angles, a smooth brightness extremum) is
-    # symmetric about many rows without being a reflection
-    highpass = g - cv2.boxFilter(g, -1, (win, 1), borderType=cv2.BORDER_REFLECT)
-    mirror = mirror_symmetry(highpass, p.mirror_rows, win, p.mirror_floor)
-    # two band heights, the smaller contrast counts: a boundary between two extended
-    # regions shows at both, a periodic texture (ripples) only at the small one
-    feats, floors = [g, c], [p.luma_floor, p.chroma_floor]
-    small, large = band_contrasts(feats, floors, (p.band_rows, 3 * p.band_rows), win)
-    contrast = np.minimum(small, large, out=small)
-    score = np.multiply(contrast, np.float32(p.contrast_weight), out=large)
-    score = np.add(mirror, score, out=score)  # mirror + contrast_weight * contrast
-    if halve:
-        score = np.repeat(score, 2, axis=1)
-        if w % 2:
-            score = np.concatenate((score, score[:, -1:]), axis=1)
-    sky = sky_mask(image, gray=gray, chroma=chroma) if p.remove_sky else np.zeros((h, w), bool)
-    if sky.any():
-        score[np.arange(h + 1)[:, None] < sky_bottom(sky)[None, :]] = FORBIDDEN
+    # symmetric about many rows without being a reflection; band contrast at two band
+    # heights, the smaller counts: a boundary between two extended regions shows at
+    # both, a periodic texture (ripples) only at the small one
+    mirror = np.zeros((h + 1, g.shape[1]), dtype=np.float32)  # diagnostics: 0 above `first`
+    contrast = np.zeros_like(mirror)
+    local_cues(
+        g,
+        c,
+        win,
+        (p.mirror_rows, p.mirror_floor),
+        (p.band_rows, (p.luma_floor, p.chroma_floor)),
+        out=(mirror[first:], contrast[first:]),
+    )
+    # mirror + weight * contrast
+    below = cv2.scaleAdd(contrast[first:], float(p.contrast_weight), mirror[first:])
+    score = np.empty((h + 1, w), dtype=np.float32)
+    score[:first] = FORBIDDEN
+    if pool > 1:  # each pooled column's evidence to all of its columns (nearest neighbour)
+        size = (pool * below.shape[1], below.shape[0])
+        cv2.resize(below, size, dst=score[first:, : size[0]], interpolation=cv2.INTER_NEAREST)
+        score[first:, size[0] :] = score[first:, size[0] - 1 : size[0]]
+    else:
+        score[first:] = below
+    last = int(bottom.max())  # rows first .. last - 1: forbidden above each column's bottom
+    if last > first:
+        rows = np.arange(first, last, dtype=np.intp)[:, None]
+        np.copyto(score[first:last], np.float32(FORBIDDEN), where=rows < bottom[None, :])
     diags = {"gray": gray, "sky": sky, "mirror": mirror, "contrast": contrast, "evidence": score}
     return Evidence(score, sky, ~sky, diags)
 
 
-def _pairs(a: np.ndarray) -> np.ndarray:
-    """Mean of neighbouring column pairs (a trailing odd column is dropped), float32."""
+#: Columns averaged per evidence column (frames at least ``32`` times as wide).
+POOL_COLUMNS = 2
+
+
+def _pooled(a: np.ndarray, pool: int) -> np.ndarray:
+    """Mean of groups of ``pool`` neighbouring columns (trailing columns dropped), float32."""
     a = np.asarray(a, dtype=np.float32)
-    w2 = 2 * (a.shape[1] // 2)
-    return (a[:, 0:w2:2] + a[:, 1:w2:2]) * np.float32(0.5)
+    if pool == 1:
+        return a
+    wp = pool * (a.shape[1] // pool)
+    out = np.add(a[:, 0:wp:pool], a[:, 1:wp:pool])
+    for k in range(2, pool):
+        out += a[:, k:wp:pool]
+    return np.multiply(out, np.float32(1.0 / pool), out=out)
 
 
 def _line_rows(yl: np.ndarray, yr: np.ndarray, x: np.ndarray, width: int) -> np.ndarray:
@@ -245,39 +272,6 @@ def interpolated_total(
         + u * u * u * (1.5 * (p1 - p2) + 0.5 * (p3 - p0))
     )
     return cubic.sum(axis=-1)
-
-
-def shadow_score(
-    image: np.ndarray, domain: np.ndarray, y: np.ndarray, p: RobustParams
-) -> tuple[float, list[float]]:
-    """Soft eq. (6) on bands of ``shadow_rows`` rows on each side of ``y``: ``(s, d/R)``.
-
-    ``s`` is 1 when every channel's ``d/R`` lies in ``[eps1, eps2]``, ``2 ** -(log2 distance
-    to the box)`` for the worst channel otherwise, and 0 when a channel of the lower
-    band is not darker (``d <= 0``) or a band is empty.
-    """
-    finite = np.isfinite(y)
-    if not finite.any():
-        return 0.0, [0.0, 0.0, 0.0]
-    # only the rows the bands can reach take part: the same pixels, sums and counts as on
-    # the whole frame (a row i is in a band when |i + 1/2 - y| <= shadow_rows)
-    h = image.shape[0]
-    top = int(np.clip(np.floor(y[finite].min()) - p.shadow_rows - 1, 0, h))
-    bottom = int(np.clip(np.ceil(y[finite].max()) + p.shadow_rows + 1, top, h))
-    if bottom == top:
-        return 0.0, [0.0, 0.0, 0.0]
-    rows = np.arange(top, bottom, dtype=np.float64)[:, None] + 0.5
-    yy = np.where(finite, y, -1e9)
-    band = domain[top:bottom] & (np.abs(rows - yy[None, :]) <= p.shadow_rows)
-    mean_u, mean_d, n_u, n_d = region_rgb_means(image[top:bottom], band, yy - top)
-    if min(n_u, n_d) == 0:
-        return 0.0, [0.0, 0.0, 0.0]
-    ratio = (mean_u - mean_d) / tam_attenuation(mean_d, p.alpha, p.beta)
-    if np.any(ratio <= 0):
-        return 0.0, [round(float(r), 4) for r in ratio]
-    lo = np.log2(max(p.eps1, 1e-12) / ratio)
-    dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
-    return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]
 
 
 #: Lines per pass of the exhaustive stage (keeps its temporaries near 128 KiB).
@@ -385,25 +379,25 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     n_rows, w = score.shape
     h = n_rows - 1
     starts = np.arange(0, w, p.block)
-    block_sum = np.add.reduceat(score, starts, axis=1)  # (H + 1, B)
+    block_sum, pair_sum = block_sums(score, p.block)  # (H + 1, B), (H + 1, ceil(B / 2))
+    block_table = block_sum.ravel()
 
     t_coarse = _block_centres(starts, w)
 
     def coarse(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
         """``(yl, yr) -> minus the evidence`` of lines on the ``block``-column blocks."""
         idx = _block_index(yl, yr, t_coarse, h)
-        return -np.take(block_sum.ravel(), idx).sum(axis=1, dtype=np.float64)
+        return -np.take(block_table, idx).sum(axis=1, dtype=np.float64)
 
     # exhaustive stage on blocks twice as wide, each block seeing its best evidence within
     # half a grid step, so a narrow mirror peak between two grid lines is not lost
-    wide = starts[::2]
     reach = int(p.coarse_step // 2) * 2 + 1
-    wide_sum = maximum_filter1d(np.add.reduceat(score, wide, axis=1), reach, axis=0)
+    wide_sum = max_over_rows(pair_sum, reach)
     x = np.arange(w) + 0.5
-    padded = pad_rows(score)
+    cubic = CubicRows(score)
 
     def fine(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
-        return -interpolated_total(score, _line_rows(yl, yr, x, w), padded)
+        return -cubic.totals(_line_rows(yl, yr, x, w))
 
     # every line with end rows on the coarse grid; the gathers depend on the frame's size
     # only, so they are built once per size (in passes of lines: small temporaries)
@@ -424,7 +418,7 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
         if any(max(abs(left - r[1]), abs(right - r[2])) < 0.5 for r in ranked):
             continue  # converged onto a line already ranked
         y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
-        s, _ = shadow_score(image, ev.domain, y, p)
+        s, _ = shadow_score(image, ev.domain, y, p, ev.cache)
         evidence = -e / w
         ranked.append((evidence * (1.0 + p.shadow_weight * s), left, right, evidence, s))
     ranked.sort(key=lambda t: -t[0])
@@ -453,7 +447,7 @@ def conclude_robust(
         per_col = interpolated_total(ev.score, yi) / w
     else:
         per_col = interpolated_total(ev.score[:, use], yi[use]) / max(int(use.sum()), 1)
-    s, ratio = shadow_score(image, ev.domain, np.where(use, y, np.nan), p)
+    s, ratio = shadow_score(image, ev.domain, np.where(use, y, np.nan), p, ev.cache)
     model.update(
         evidence=round(float(per_col), 6) if use.any() else 0.0,
         shadow_score=round(s, 6),
@@ -477,8 +471,12 @@ def conclude_robust(
 def prepare_evidence(image: np.ndarray, p: RobustParams) -> tuple[Evidence | None, Outcome | None]:
     """Evidence map, or an early ``no_waterline`` when the sky leaves nothing to search."""
     ev = evidence_map(image, p)
-    w = image.shape[1]
-    if not (ev.score > FORBIDDEN).any(axis=0).any() or ev.domain.mean() < 0.02:
+    h, w = image.shape[:2]
+    # the forbidden rows of a column are those above its lowest sky pixel, so its last
+    # row boundary is allowed unless its evidence is NaN: the full test is only a fallback
+    allowed = bool((ev.score[-1] > FORBIDDEN).any()) or bool((ev.score > FORBIDDEN).any())
+    n_domain = h * w - cv2.countNonZero(ev.sky.view(np.uint8))
+    if not allowed or n_domain < 0.02 * h * w:
         return None, not_found(w, "the sky fills the frame: nothing to search", {}, ev.diagnostics)
     return ev, None
 

@@ -1,0 +1,247 @@
+"""Fast building blocks of ``line-robust``'s line search (:func:`detector.robust.search_line`).
+
+* :func:`block_sums`: the evidence summed over blocks of columns, and over pairs of
+  blocks, as sums of strided column slices (``np.add.reduceat`` costs ~4x more).
+* :func:`max_over_rows`: the running maximum over ``reach`` rows (``cv2.dilate``; the
+  same values as ``scipy.ndimage.maximum_filter1d`` in its default ``reflect`` mode,
+  whose reflected rows never raise a maximum, without importing scipy).
+* :func:`shadow_score`: the soft eq. (6) score of ``line-robust`` on bands given as
+  per-column row ranges (:func:`shadow_band_rows`), memoised per image.
+* :class:`CubicRows`: :func:`detector.robust.interpolated_total` for many lines, with the
+  Catmull-Rom coefficients of each pair of rows computed once, in a band of rows that
+  follows the lines asked for, instead of once per line and column; the cubic is then
+  evaluated by Horner's rule. The values agree with :func:`~detector.robust.interpolated_total` to
+  float rounding (``tests/detector/test_detector_fast_cues.py``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import cv2
+import numpy as np
+
+from .shadow import tam_attenuation
+
+if TYPE_CHECKING:
+    from .robust import RobustParams
+
+
+def block_sums(score: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sums over blocks of ``block`` columns and over pairs of such blocks.
+
+    Parameters
+    ----------
+    score : (R, W) ndarray of float32
+    block : int
+        Columns per block; the last block holds the ``W % block`` columns left, if any.
+
+    Returns
+    -------
+    blocks : (R, ceil(W / block)) ndarray of float32
+        Block ``b`` sums columns ``b block .. (b + 1) block - 1``.
+    pairs : (R, ceil(B / 2)) ndarray of float32
+        Sums of blocks ``2 i`` and ``2 i + 1`` (the last block alone when ``B`` is odd).
+    """
+    n_rows, w = score.shape
+    full = w // block
+    nb = full + (w % block > 0)
+    out = np.empty((n_rows, nb), dtype=np.float32)
+    if full:
+        cols = score[:, : full * block].reshape(n_rows, full, block)
+        np.copyto(out[:, :full], cols[..., 0])
+        for t in range(1, block):
+            out[:, :full] += cols[..., t]
+    if nb > full:
+        out[:, full] = score[:, full * block :].sum(axis=1)
+    half = nb // 2
+    pairs = np.empty((n_rows, nb - half), dtype=np.float32)
+    np.add(out[:, 0 : 2 * half : 2], out[:, 1 : 2 * half : 2], out=pairs[:, :half])
+    if nb % 2:
+        pairs[:, half] = out[:, -1]
+    return out, pairs
+
+
+def max_over_rows(table: np.ndarray, reach: int) -> np.ndarray:
+    """Maximum over the ``reach`` rows centred on each row (odd ``reach``), clipped at the ends.
+
+    Parameters
+    ----------
+    table : (R, B) ndarray of float32
+    reach : int
+        Odd window length.
+
+    Returns
+    -------
+    (R, B) ndarray of float32
+    """
+    if reach % 2 != 1:
+        raise ValueError(f"reach must be odd, got {reach}")
+    if reach == 1:
+        return table.copy()
+    kernel = np.ones((reach, 1), dtype=np.uint8)
+    return cv2.dilate(table, kernel, borderType=cv2.BORDER_REPLICATE)
+
+
+class CubicRows:
+    """``sum_j score_j(y_j)`` with Catmull-Rom interpolation between rows, for many boundaries.
+
+    The coefficients are held for a band of rows that follows the boundaries asked for
+    (``margin`` rows on each side of them, per column), and the band is rebuilt around
+    the new boundaries when one leaves it; a coefficient's value does not depend on the
+    band it is computed in, so neither do the totals.
+
+    Parameters
+    ----------
+    score : (H + 1, W) ndarray of float32
+        Per-column evidence of each row boundary.
+    margin : int
+        Rows kept on each side of the boundaries a band is built for.
+    """
+
+    def __init__(self, score: np.ndarray, margin: int = 4) -> None:
+        n_rows, w = score.shape
+        # first row repeated once above, last row twice below (as detector.robust.pad_rows)
+        self._padded = np.concatenate((score[:1], score, score[-1:], score[-1:]), axis=0)
+        self._n_rows, self._w, self._margin = n_rows, w, int(margin)
+        self._cols = np.arange(w)
+        self._base = np.zeros(w, dtype=np.intp)
+        self._coef = np.empty((4, 0, w))  # coefficient, band row i, column j: segment base_j + i
+
+    def _build(self, k: np.ndarray) -> None:
+        """Band covering segments ``k`` ``(L, W)`` with ``margin`` rows to spare."""
+        lo, hi = k.min(axis=0), k.max(axis=0)
+        height = min(int((hi - lo).max()) + 2 * self._margin + 1, self._n_rows)
+        self._base = np.clip(lo - self._margin, 0, self._n_rows - height)
+        seg = self._base + np.arange(height)[:, None]  # (height, W) segments
+        flat = self._padded.ravel()
+        p0, p1, p2, p3 = (
+            flat[(seg + t) * self._w + self._cols].astype(np.float64) for t in range(4)
+        )
+        coef = np.empty((4, height, self._w))
+        coef[0] = p1
+        coef[1] = 0.5 * (p2 - p0)
+        coef[2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
+        coef[3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
+        self._coef = coef
+
+    def totals(self, y: np.ndarray) -> np.ndarray:
+        """Summed interpolated evidence ``(L,)`` of boundaries ``y`` ``(L, W)`` (clipped)."""
+        if y.ndim != 2 or y.shape[1] != self._w:
+            raise ValueError(f"need boundaries (L, {self._w}), got {y.shape}")
+        yc = np.minimum(np.maximum(y, 0.0), self._n_rows - 1.0)
+        k = yc.astype(np.intp)  # segment: floor(yc), yc >= 0
+        np.minimum(k, self._n_rows - 1, out=k)
+        u = yc - k
+        i = k - self._base
+        if i.min() < 0 or i.max() >= self._coef.shape[1]:
+            self._build(k)
+            i = k - self._base
+        i *= self._w
+        i += self._cols
+        c0, c1, c2, c3 = (plane.ravel().take(i) for plane in self._coef)
+        c3 *= u  # Horner: c0 + u (c1 + u (c2 + u c3))
+        c3 += c2
+        c3 *= u
+        c3 += c1
+        c3 *= u
+        c3 += c0
+        return c3.sum(axis=-1)
+
+
+def _first_at_least(y: np.ndarray, offset: float, guess: np.ndarray) -> np.ndarray:
+    """Smallest integer row ``i`` with ``(i + 0.5) - y >= offset`` in float64 arithmetic.
+
+    ``guess`` is within one row of it; the float test itself decides, so the bound is
+    exactly the one the elementwise comparison on every row would give.
+    """
+    i = np.where((guess - 0.5) - y >= offset, guess - 1, guess)
+    return np.where((i + 0.5) - y < offset, i + 1, i)
+
+
+def shadow_band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
+    """Per column, the rows of the bands above and below a boundary, as half-open ranges.
+
+    Row ``i`` is in a band when ``|(i + 0.5) - y| <= half_rows`` and above the boundary when
+    ``i + 0.5 < y`` (the float64 tests that defined the bands of :func:`shadow_score`).
+
+    Parameters
+    ----------
+    y : (W,) ndarray of float64
+        Boundary rows; a NaN column has empty bands.
+    half_rows : float
+        Rows of each band.
+
+    Returns
+    -------
+    up_first, up_stop, down_first, down_stop : (W,) ndarray of int64
+        Rows ``up_first .. up_stop - 1`` above, ``down_first .. down_stop - 1`` below.
+    """
+    finite = np.isfinite(y)
+    yf = np.where(finite, y, 0.0)
+    r = float(half_rows)
+    first = _first_at_least(yf, -r, np.ceil(yf - r - 0.5).astype(np.int64))
+    # (i + 0.5) - y <= r for i < stop: stop is the first row with (i + 0.5) - y > r
+    stop = _first_at_least(yf, np.nextafter(r, np.inf), np.floor(yf + r - 0.5).astype(np.int64) + 1)
+    mid = _first_at_least(yf, 0.0, np.ceil(yf - 0.5).astype(np.int64))  # first row not above
+    first, stop = np.where(finite, first, 0), np.where(finite, stop, 0)
+    return first, np.minimum(mid, stop), np.maximum(mid, first), stop
+
+
+def shadow_score(
+    image: np.ndarray,
+    domain: np.ndarray,
+    y: np.ndarray,
+    p: RobustParams,
+    cache: dict | None = None,
+) -> tuple[float, list[float]]:
+    """Soft eq. (6) on bands of ``shadow_rows`` rows on each side of ``y``: ``(s, d/R)``.
+
+    ``s`` is 1 when every channel's ``d/R`` lies in ``[eps1, eps2]``, ``2 ** -(log2 distance
+    to the box)`` for the worst channel otherwise, and 0 when a channel of the lower
+    band is not darker (``d <= 0``) or a band is empty. A row ``i`` is in a band when
+    ``|i + 1/2 - y| <= shadow_rows``, above the boundary when ``i + 1/2 < y``. With a
+    ``cache`` (one per image and domain), boundaries whose bands hold the same rows are
+    scored once (the score depends on those rows only).
+    """
+    first, up_stop, down_first, stop = shadow_band_rows(y, p.shadow_rows)
+    key = None
+    if cache is not None:
+        key = b"".join(a.tobytes() for a in (first, up_stop, down_first, stop))
+        if key in cache:
+            return cache[key]
+    out = _shadow_from_bands(image, domain, (first, up_stop, down_first, stop), p)
+    if key is not None:
+        cache[key] = out
+    return out
+
+
+def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, list[float]]:
+    """:func:`shadow_score` of the bands ``bounds`` (:func:`shadow_band_rows`)."""
+    first, up_stop, down_first, stop = (a.astype(np.int32) for a in bounds)
+    h = image.shape[0]
+    has = stop > first
+    if not has.any():
+        return 0.0, [0.0, 0.0, 0.0]
+    # only the rows the bands reach take part: the same pixels as on the whole frame
+    top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
+    if bottom <= top:
+        return 0.0, [0.0, 0.0, 0.0]
+    rows = np.arange(top, bottom, dtype=np.int32)[:, None]
+    dom = domain[top:bottom]
+    crop = image[top:bottom]
+    means, counts = [], []
+    for lo, hi in ((first, up_stop), (down_first, stop)):
+        mask = ((rows >= lo) & (rows < hi) & dom).view(np.uint8)
+        n = cv2.countNonZero(mask)
+        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
+        counts.append(n)
+    (mean_u, mean_d), (n_u, n_d) = means, counts
+    if min(n_u, n_d) == 0:
+        return 0.0, [0.0, 0.0, 0.0]
+    ratio = (mean_u - mean_d) / tam_attenuation(mean_d, p.alpha, p.beta)
+    if np.any(ratio <= 0):
+        return 0.0, [round(float(r), 4) for r in ratio]
+    lo = np.log2(max(p.eps1, 1e-12) / ratio)
+    dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
+    return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]
