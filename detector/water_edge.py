@@ -20,7 +20,9 @@ Steps (all windows scale with the image: features are computed on a copy
    the ``band_frac * h`` rows below ``b`` minus that of the rows above. On calm water
    the mirror NCC, times ``mirror_weight``, is added, and ``b`` is kept within
    ``corridor_frac * h`` rows of the mirror line (a reflected bank is as "water-like"
-   as the bank itself; only the mirror tells them apart).
+   as the bank itself; only the mirror tells them apart). On chop its positive part is
+   added with the smaller ``chop_mirror_weight``, for the distorted reflections of
+   hulls, which the colour models call "not water".
 4. **Path**: an exact Viterbi pass (:func:`detector.curve.viterbi_truncated_l1`)
    maximises the evidence with a truncated-L1 step cost: ``lam`` per row of small
    step, at most ``jump`` for any step, so the path can drop down a hull's side.
@@ -95,6 +97,11 @@ class WaterEdgeParams:
         Weight of the mirror NCC on calm water, in units of ``band * clip``. 2.
     corridor_frac : float
         On calm water the path stays this close to the mirror line. 0.06.
+    chop_mirror_weight : float
+        On chop, the positive part of the mirror NCC is added too, with this weight (units
+        of ``band * clip``). 0.5: a hull's reflection under it is water, and what tells it
+        from the hull is the symmetry about their contact (Lake Garda median 5.37 px
+        without, 5.05-5.22 at 0.25-0.5; 1 lets the waves' symmetry win, 8.8 px).
     refine_radius : float
         Sub-pixel search half-window of the mirror axis on calm water, working pixels. 3.
     strip_radius : float
@@ -126,6 +133,7 @@ class WaterEdgeParams:
     mirror_highpass: float = 16.0
     mirror_weight: float = 2.0
     corridor_frac: float = 0.06
+    chop_mirror_weight: float = 0.5
     refine_radius: float = 3.0
     strip_radius: float = 8.0
     edge_gap: int = 1
@@ -140,6 +148,8 @@ class WaterEdgeParams:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
         if min(self.clip, self.lam, self.jump, self.refine_radius, self.strip_radius) <= 0:
             raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
+        if self.chop_mirror_weight < 0:
+            raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
             raise ValueError("n_water, n_land and n_iter must be >= 1")
 
@@ -194,6 +204,9 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         evidence = band_evidence(ratio, band, p.edge_gap)
         if calm:
             evidence = evidence + p.mirror_weight * unit * ncc
+        else:
+            evidence = evidence + p.chop_mirror_weight * unit * np.maximum(ncc, 0.0)
+        if calm:
             outside = np.abs(bound_idx - line[None, :]) > p.corridor_frac * rows
             evidence = np.where(outside, evidence - 1e3 * unit, evidence)
         path = viterbi_truncated_l1(-evidence, p.lam * unit / 10.0, p.jump * unit)

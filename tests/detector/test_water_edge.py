@@ -129,3 +129,5 @@ def test_params_are_checked():
         WaterEdgeParams(band_frac=0.7)
     with pytest.raises(ValueError, match="work_width"):
         WaterEdgeParams(work_width=8)
+    with pytest.raises(ValueError, match="chop_mirror_weight"):
+        WaterEdgeParams(chop_mirror_weight=-0.5)
