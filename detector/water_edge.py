@@ -76,8 +76,11 @@ class WaterEdgeParams:
     lam : float
         Step cost per row, in units of ``band * clip / 10``. 6.
     jump : float
-        Largest step cost, in units of ``band * clip``. 3 (a one-column spike must gain
-        more than six bands of evidence).
+        Largest step cost, in units of ``band * clip``. 6 (a one-column spike must gain
+        more than twelve bands of evidence). It was 3 before the full-resolution strip
+        refinement, which now follows a hull's side within its window; the stiffer coarse
+        path no longer dips into hull reflections and wave troughs (Lake Garda median
+        5.09 px at 3, 4.69 at 5-6; the demo sweep 12.9 and 6.0 px).
     n_water, n_land : int
         Mixture components. 3, 3.
     n_iter : int
@@ -123,7 +126,7 @@ class WaterEdgeParams:
     band_frac: float = 0.06
     clip: float = 6.0
     lam: float = 6.0
-    jump: float = 3.0
+    jump: float = 6.0
     n_water: int = 3
     n_land: int = 3
     n_iter: int = 3
