@@ -226,11 +226,17 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     if calm:
         y = refine_on_mirror(image, y, radius, max(3, int(round(p.refine_depth * height))), 5)
     else:
-        y = refine_on_water_model(image, y, max(8, int(round(p.strip_radius / scale))))
-        # the model's boundary lies 1-2 rows inside the water (its features are blurred
-        # and the water mixture is tighter than the land's): snap to the colour step there
+        # the strip (4 radii tall) stays within two thirds of the frame: on a wide, short
+        # frame a strip as tall as the frame would leave no seeds on one side
+        strip = min(int(round(p.strip_radius / scale)), height // 6)
         one = max(2, int(round(1.0 / scale)))
-        y = refine_on_contrast(image, y, one, one)
+        if strip >= 4:
+            y = refine_on_water_model(image, y, strip)
+            # the model's boundary lies about a row inside the water (blurred features, a
+            # water mixture tighter than the land's): snap to the colour step there
+            y = refine_on_contrast(image, y, one, one)
+        else:  # a frame under 24 rows: the colour step near the path, as before
+            y = refine_on_contrast(image, y, radius, one)
     return found(np.clip(y, 0.0, float(height)), model, {"water_ratio": ratio})
 
 

@@ -65,3 +65,14 @@ def test_water_edge_ends_a_hull_where_the_water_starts(seed):
     # a step detector within that reach stops there; the water model does not
     step = refine_on_contrast(img, truth, 12, 2)
     assert np.median(truth[inner] - step[inner]) == pytest.approx(6.0, abs=1.0)
+
+
+@pytest.mark.parametrize("shape", [(100, 2000), (36, 88), (17, 300)])
+def test_wide_short_and_tiny_frames_keep_their_precision(shape):
+    # the strip is capped at two thirds of the frame (a 2000 x 100 frame would otherwise
+    # cut a strip as tall as the frame, with no seeds on one side), and frames under 24
+    # rows keep the colour-step refinement; measured 0.04-0.15 px, 1 px is the bound the
+    # other sizes use
+    sc = make_scene(*shape, seed=1, shadow_length=0)
+    wl = detect(sc.image, "water-edge")
+    assert wl.ok and np.mean(np.abs(wl.y - sc.waterline)) < 1.0
