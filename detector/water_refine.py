@@ -189,7 +189,7 @@ def refine_on_water_model(image: np.ndarray, y0: np.ndarray, radius: int) -> np.
     y0 : (W,) ndarray
         Coarse boundary rows (the working-copy path mapped to the image).
     radius : int
-        Image rows within which the coarse path is trusted (>= 8).
+        Image rows within which the coarse path is trusted (values under 4 count as 4).
 
     Returns
     -------
