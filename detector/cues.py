@@ -1,6 +1,9 @@
 """Local evidence for a waterline at each row boundary: mirror symmetry and band contrast.
 
-Used by ``line-robust`` and ``curve-robust`` (:mod:`detector.robust`). Both cues are
+The reference definitions of the two cues of ``line-robust`` and ``curve-robust``
+(:mod:`detector.robust`), which compute them in whole-plane OpenCV passes
+(:mod:`detector.fast_cues`, tested against these functions); ``learned-synth``'s
+features call :func:`mirror_symmetry` itself. Both cues are
 computed for every column ``j`` and every integer row boundary ``k`` (between rows
 ``k - 1`` and ``k``), pooled over a window of ``win`` columns centred on ``j``, and lie
 in ``[0, 1]``; ``(H + 1, W)`` arrays, row ``k`` = boundary ``y = k``.

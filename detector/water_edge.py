@@ -200,17 +200,19 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         water = np.broadcast_to(row_idx >= rows - seed, (rows, cols))
     land = np.broadcast_to(row_idx < seed, (rows, cols))
     unit = band * p.clip
+    # the mirror's share of the evidence, the same in every pass; on calm water the path
+    # is also kept in a corridor around the mirror line
+    if calm:
+        mirror_term = p.mirror_weight * unit * ncc
+        outside = np.abs(bound_idx - line[None, :]) > p.corridor_frac * rows
+    else:
+        mirror_term = p.chop_mirror_weight * unit * np.maximum(ncc, 0.0)
     for _ in range(p.n_iter):
         if water.sum() < MIN_SEED_PIXELS:
             return not_found(width, f"fewer than {MIN_SEED_PIXELS} water seed pixels")
         ratio = water_log_ratio(feats, water, land, p.n_water, p.n_land, clip=p.clip)
-        evidence = band_evidence(ratio, band, p.edge_gap)
+        evidence = band_evidence(ratio, band, p.edge_gap) + mirror_term
         if calm:
-            evidence = evidence + p.mirror_weight * unit * ncc
-        else:
-            evidence = evidence + p.chop_mirror_weight * unit * np.maximum(ncc, 0.0)
-        if calm:
-            outside = np.abs(bound_idx - line[None, :]) > p.corridor_frac * rows
             evidence = np.where(outside, evidence - 1e3 * unit, evidence)
         path = viterbi_truncated_l1(-evidence, p.lam * unit / 10.0, p.jump * unit)
         margin = max(1, band // 2)
