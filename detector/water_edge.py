@@ -35,6 +35,11 @@ Steps (all windows scale with the image: features are computed on a copy
    the path, and a second path through it within ``strip_radius`` working pixels
    (:mod:`detector.water_refine`). The strongest colour step, used before, took a white
    hull's lower edge rather than the end of its shaded strip at the water.
+7. **Spikes removed**: a running median over ``smooth_frac * W`` columns
+   (:func:`running_median`). The path and its refinement are per column, and a few
+   columns at a time stray up into a hazy far shore or the superstructure of a moored
+   boat, or down into a wave trough; a median removes any excursion narrower than half
+   its window and keeps steps (a hull's side) where they are.
 
 A frame is "no waterline" when the path's mean evidence is below ``min_evidence`` of
 ``2 * band * clip`` (the band evidence of a perfect edge): nothing separates water-like
@@ -119,6 +124,11 @@ class WaterEdgeParams:
         Mean evidence of the path, as a share of ``2 * band * clip``. 0.25 (the Lake
         Garda frames and the renders of the suites reach 0.33-0.87, a frame of water
         alone 0.18).
+    smooth_frac : float
+        Window of the final running median, a fraction of the width (0: none). 0.03:
+        excursions narrower than 1.5 % of the width go, narrow objects with them (Lake
+        Garda median 4.69 px without, 4.55 / 4.15 / 4.02 / 4.06 at 0.01 / 0.02 / 0.03 /
+        0.05; the renders' frames with a good line gain 0.1-0.5 px).
     """
 
     work_width: int = 320
@@ -142,6 +152,7 @@ class WaterEdgeParams:
     edge_gap: int = 1
     refine_depth: float = 0.1
     min_evidence: float = 0.25
+    smooth_frac: float = 0.03
 
     def __post_init__(self) -> None:
         if self.work_width < 32:
@@ -151,6 +162,8 @@ class WaterEdgeParams:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
         if min(self.clip, self.lam, self.jump, self.refine_radius, self.strip_radius) <= 0:
             raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
+        if not 0.0 <= self.smooth_frac < 0.5:
+            raise ValueError(f"smooth_frac must be in [0, 0.5), got {self.smooth_frac}")
         if self.chop_mirror_weight < 0:
             raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
@@ -175,6 +188,36 @@ def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int
     below = cum[rows + band, cols] - cum[rows, cols]
     above = cum[rows, cols] - cum[rows - band, cols]
     return parabola_peak(np.linalg.norm(below - above, axis=-1), rows)
+
+
+def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:
+    """Running median of ``y`` over ``width_frac * W`` columns (odd; edges repeated).
+
+    Parameters
+    ----------
+    y : (W,) ndarray
+        Rows per column, finite.
+    width_frac : float
+        Window as a fraction of ``W``; under 3 columns ``y`` is returned unchanged.
+
+    Returns
+    -------
+    (W,) float64 ndarray
+
+    Examples
+    --------
+    >>> y = np.full(100, 50.0); y[40:42] = 10.0; y[60:] = 70.0
+    >>> running_median(y, 0.05)[[41, 59, 60]].tolist()
+    [50.0, 50.0, 70.0]
+    """
+    if y.ndim != 1:
+        raise ValueError(f"y must be (W,), got {y.shape}")
+    k = int(round(width_frac * y.shape[0])) | 1
+    if k < 3:
+        return np.asarray(y, np.float64)
+    from scipy.ndimage import median_filter  # lazy: start-up time
+
+    return median_filter(np.asarray(y, np.float64), size=k, mode="nearest")
 
 
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
@@ -239,6 +282,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
             y = refine_on_contrast(image, y, one, one)
         else:  # a frame under 24 rows: the colour step near the path, as before
             y = refine_on_contrast(image, y, radius, one)
+    y = running_median(y, p.smooth_frac)
     return found(np.clip(y, 0.0, float(height)), model, {"water_ratio": ratio})
 
 

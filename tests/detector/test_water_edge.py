@@ -9,7 +9,7 @@ from detector import detect
 from detector.curve import viterbi_truncated_l1
 from detector.mirror import mirror_line, mirror_ncc
 from detector.synthetic import make_reflection_scene, make_scene
-from detector.water_edge import WaterEdgeParams, band_evidence
+from detector.water_edge import WaterEdgeParams, band_evidence, running_median
 from detector.water_model import fit_mixture, mixture_loglik, water_log_ratio
 
 
@@ -131,3 +131,23 @@ def test_params_are_checked():
         WaterEdgeParams(work_width=8)
     with pytest.raises(ValueError, match="chop_mirror_weight"):
         WaterEdgeParams(chop_mirror_weight=-0.5)
+    with pytest.raises(ValueError, match="smooth_frac"):
+        WaterEdgeParams(smooth_frac=0.5)
+
+
+def test_running_median_removes_spikes_and_keeps_steps():
+    # a 704-column line with a 9-column spike up (a far shore seen through haze), a
+    # 9-column dip and a step of 30 rows (a hull's side): the 21-column median (0.03 W)
+    # removes both excursions, narrower than half its window, and leaves the step sharp
+    y = np.full(704, 150.0)
+    y[100:109] = 120.0
+    y[300:309] = 170.0
+    y[500:] = 180.0
+    out = running_median(y, 0.03)
+    assert np.all(out[:500] == 150.0) and np.all(out[500:] == 180.0)
+    # a wider excursion (a buoy 40 columns wide) is kept
+    y[200:240] = 165.0
+    assert np.all(running_median(y, 0.03)[205:235] == 165.0)
+    assert np.array_equal(running_median(y, 0.0), y)
+    with pytest.raises(ValueError, match=r"\(W,\)"):
+        running_median(np.zeros((2, 3)), 0.03)
