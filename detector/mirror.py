@@ -17,10 +17,10 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .curve import vertex_shift
+from .curve import uniform_filter1d, vertex_shift
 
 
-def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float) -> np.ndarray:
+def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float, cols: int = 1) -> np.ndarray:
     """NCC of the mirrored profile above and the profile below each boundary row.
 
     Parameters
@@ -31,6 +31,9 @@ def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float) -> np.ndarray:
         Rows compared on each side.
     var_floor : float
         Added to both variances (squared lightness units), so flat profiles score ~0.
+    cols : int
+        The NCC of a 2-D window: the sums of ``cols`` adjacent columns (box, odd) are
+        pooled before normalising. 1: one column.
 
     Returns
     -------
@@ -42,11 +45,36 @@ def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float) -> np.ndarray:
         raise ValueError(f"luma must be (h, w) and depth >= 1, got {luma.shape}, {depth}")
     rows = luma.shape[0]
     padded = np.pad(luma.astype(np.float64), ((depth, depth), (0, 0)), mode="edge")
-    b = np.arange(rows + 1) + depth
-    return _ncc(padded, b[:, None], np.arange(luma.shape[1])[None, :], depth, var_floor)
+    # every boundary at once: row slices (views) in place of _ncc's gathers, same sums
+    sums = [np.zeros((rows + 1, luma.shape[1])) for _ in range(5)]
+    for d in range(depth):
+        above = padded[depth - 1 - d : depth - d + rows]
+        below = padded[depth + d : depth + d + rows + 1]
+        sums[0] += above
+        sums[1] += below
+        sums[2] += above * above
+        sums[3] += below * below
+        sums[4] += above * below
+    return _normalise(*sums, depth, var_floor, cols)
 
 
-def _ncc(padded: np.ndarray, b: np.ndarray, cols: np.ndarray, depth: int, floor: float):
+def mirror_ncc_on(
+    luma: np.ndarray, bounds: np.ndarray, depth: int, var_floor: float, cols: int = 1
+) -> np.ndarray:
+    """:func:`mirror_ncc` at one boundary per column only, ``bounds`` ``(w,)`` (ints).
+
+    The ``cols``-column window pools each column's sums at its own boundary: the same as
+    :func:`mirror_ncc` on a level line, a row of shift per window on a tilted one.
+    """
+    if luma.ndim != 2 or bounds.shape != (luma.shape[1],) or depth < 1:
+        raise ValueError(f"luma must be (h, w), bounds (w,), depth >= 1, got {bounds.shape}")
+    padded = np.pad(luma.astype(np.float64), ((depth, depth), (0, 0)), mode="edge")
+    b = np.clip(np.asarray(bounds, np.intp), 0, luma.shape[0]) + depth
+    j = np.arange(luma.shape[1])
+    return _ncc(padded, b[None, :], j[None, :], depth, var_floor, cols)[0]
+
+
+def _ncc(padded, b, cols, depth: int, floor: float, window: int = 1) -> np.ndarray:
     shape = np.broadcast(b, cols).shape
     sa, sb, saa, sbb, sab = (np.zeros(shape) for _ in range(5))
     for d in range(depth):
@@ -57,6 +85,15 @@ def _ncc(padded: np.ndarray, b: np.ndarray, cols: np.ndarray, depth: int, floor:
         saa += above * above
         sbb += below * below
         sab += above * below
+    return _normalise(sa, sb, saa, sbb, sab, depth, floor, window)
+
+
+def _normalise(sa, sb, saa, sbb, sab, depth: int, floor: float, window: int) -> np.ndarray:
+    """NCC from the sums over ``depth`` pairs, pooled over ``window`` columns first."""
+    if window > 1:
+        sa, sb, saa, sbb, sab = (
+            uniform_filter1d(s, window | 1, axis=1, mode="nearest") for s in (sa, sb, saa, sbb, sab)
+        )
     cov = sab / depth - sa * sb / depth**2
     var_a = saa / depth - (sa / depth) ** 2
     var_b = sbb / depth - (sb / depth) ** 2

@@ -11,7 +11,16 @@ Steps (all windows scale with the image: features are computed on a copy
 1. **Mirror test** (:mod:`detector.mirror`): per column, the boundary row about which
    the image is most symmetric over ``mirror_depth * h`` rows; if at least
    ``calm_agreement`` of the columns agree on one line, the water is calm and acts as
-   a mirror.
+   a mirror. A mirror repeats a bank's structure *along* the rows too (trunks, windows,
+   silhouettes), while swell, a sky's reflection and a dark band between bright sky and
+   bright water are symmetric column by column only, and pass the per-column test in
+   open water or on wavy water (the path is then forced 17-85 px into the water). So
+   the test is made on the row-varying part of L* as well (minus its blur along the row,
+   ``mirror_xsigma * w``), with an NCC of 2-D windows (``mirror_cols * w`` columns
+   pooled): (a) the per-column line counts only if the 2-D NCC along it reaches
+   ``mirror_min_row_ncc``; (b) otherwise the same test on the 2-D NCC (its own line),
+   which finds mirrors whose column peaks scatter too much (Figs. of ``paper-figures``,
+   marinas).
 2. **Water and land models** (:mod:`detector.water_model`): mixtures of colour and
    texture fitted to seed pixels: on chop the bottom ``seed_frac`` of the frame as water
    and the top ``seed_frac`` as land/sky; on calm water the pixels more than one band
@@ -55,13 +64,16 @@ import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
-from .mirror import mirror_line, mirror_ncc, parabola_peak, refine_on_mirror
+from .mirror import mirror_line, mirror_ncc, mirror_ncc_on, parabola_peak, refine_on_mirror
 from .water_model import pixel_features, water_log_ratio
 from .water_refine import band_evidence, refine_on_water_model
 
 MIN_MIRROR_ROWS = 8  # an NCC over fewer rows per side agrees by chance on small frames
 MIN_SEED_PIXELS = 256  # ~4 samples per parameter of a 3-component, 5-D mixture (63)
 MIRROR_FLOOR = 0.5  # variance floor of the mirror NCC, squared L* units
+# along a given line no maximum is taken, and a 2-D window pools ~400 pixels: a tenth of
+# the floor keeps dark banks (L* 2-10) from being floored to NCC ~0.1
+MIRROR_FLOOR_LINE = 0.05
 
 
 @dataclass(frozen=True)
@@ -101,6 +113,18 @@ class WaterEdgeParams:
         The mirror test compares L* minus its Gaussian blur of this sigma (working
         pixels; 0: raw L*). 16: keeps tree silhouettes, drops the shading ramps that make
         a dark bank between bright sky and bright water look symmetric about its middle.
+    mirror_min_row_ncc : float
+        Step 1 (a): median 2-D NCC of the row-varying part along the per-column line.
+        0.3 (renders: false calms <= 0.14, true calms >= 0.58 but sunsets' dark banks at
+        0.29 with the full variance floor, hence a tenth of it there).
+    mirror_xsigma : float
+        Step 1: blur along the row removed before the 2-D NCC, a fraction of the width
+        (0: none, and with ``mirror_cols = 0`` the per-column test alone). 0.05 (0.1: two
+        true calms of ``paper-figures`` fewer, with (b) alone).
+    mirror_cols : float
+        Step 1: columns pooled by the 2-D NCC, a fraction of the width. 0.03 (with (b)
+        alone: 0.06 as many calm decisions on the renders; 0 with the row high-pass too
+        noisy, 4 true calms of ``paper-figures`` and 16 of the open-water suite lost).
     mirror_weight : float
         Weight of the mirror NCC on calm water, in units of ``band * clip``. 2.
     corridor_frac : float
@@ -144,6 +168,9 @@ class WaterEdgeParams:
     calm_agreement: float = 0.5
     mirror_min_ncc: float = 0.5
     mirror_highpass: float = 16.0
+    mirror_min_row_ncc: float = 0.3
+    mirror_xsigma: float = 0.05
+    mirror_cols: float = 0.03
     mirror_weight: float = 2.0
     corridor_frac: float = 0.06
     chop_mirror_weight: float = 0.5
@@ -162,6 +189,10 @@ class WaterEdgeParams:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
         if min(self.clip, self.lam, self.jump, self.refine_radius, self.strip_radius) <= 0:
             raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
+        if self.mirror_xsigma < 0:
+            raise ValueError(f"mirror_xsigma must be >= 0, got {self.mirror_xsigma}")
+        if not 0.0 <= self.mirror_cols < 0.5:
+            raise ValueError(f"mirror_cols must be in [0, 0.5), got {self.mirror_cols}")
         if not 0.0 <= self.smooth_frac < 0.5:
             raise ValueError(f"smooth_frac must be in [0, 0.5), got {self.smooth_frac}")
         if self.chop_mirror_weight < 0:
@@ -220,22 +251,47 @@ def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:
     return median_filter(np.asarray(y, np.float64), size=k, mode="nearest")
 
 
-def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
-    height, width = image.shape[:2]
-    feats, scale = pixel_features(image, min(p.work_width, width))
+def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
+    """Step 1: the mirror NCC, the calm decision, the mirror line and the model's fields."""
+    rows, cols = luma.shape
+    if p.mirror_highpass > 0:
+        luma = luma - cv2.GaussianBlur(luma, (0, 0), p.mirror_highpass)
+    depth = int(round(p.mirror_depth * rows))
+    ncc = mirror_ncc(luma, max(3, depth), MIRROR_FLOOR)
+    across = luma
+    if p.mirror_xsigma > 0:
+        # only what varies along the row: horizontal bands are symmetric in open water too
+        blur = cv2.GaussianBlur(luma, (0, 0), sigmaX=p.mirror_xsigma * cols, sigmaY=0.01)
+        across = luma - blur
+    window = max(1, int(round(p.mirror_cols * cols))) | 1
+    ncc_2d = mirror_ncc(across, max(3, depth), MIRROR_FLOOR, window)
+    x = np.arange(cols) + 0.5
+    enough = depth >= MIN_MIRROR_ROWS
+    # (a) the per-column test, verified: along its line the 2-D NCC of the row-varying
+    # part must reach mirror_min_row_ncc
+    a, b, agreement, strength = mirror_line(ncc)
+    line = a * x + b
+    on_line = np.round(line).astype(np.intp)
+    row_ncc = mirror_ncc_on(across, on_line, max(3, depth), MIRROR_FLOOR_LINE, window)
+    row_ncc = float(np.median(row_ncc))
+    model = {"mirror_agreement": agreement, "mirror_ncc": strength, "mirror_row_ncc": row_ncc}
+    calm = enough and agreement >= p.calm_agreement and strength >= p.mirror_min_ncc
+    calm = calm and row_ncc >= p.mirror_min_row_ncc
+    # (b) the same test on the 2-D NCC of the row-varying part
+    a2, b2, agreement_2d, strength_2d = mirror_line(ncc_2d)
+    model.update(mirror_agreement_2d=agreement_2d, mirror_ncc_2d=strength_2d)
+    if not calm and enough and agreement_2d >= p.calm_agreement:
+        calm = strength_2d >= p.mirror_min_ncc
+        line = a2 * x + b2
+    return ncc, line, bool(calm), model
+
+
+def _hypothesis(feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEdgeParams):
+    """Steps 2-5 under one hypothesis: ``(path, evidence, ratio)`` or a reason string."""
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
     bound_idx = np.arange(rows + 1)[:, None]
     band = max(2, int(round(p.band_frac * rows)))
-    luma = feats[..., 0]
-    if p.mirror_highpass > 0:
-        luma = luma - cv2.GaussianBlur(luma, (0, 0), p.mirror_highpass)
-    ncc = mirror_ncc(luma, max(3, int(round(p.mirror_depth * rows))), MIRROR_FLOOR)
-    a, b, agreement, mirror_strength = mirror_line(ncc)
-    depth = int(round(p.mirror_depth * rows))
-    calm = depth >= MIN_MIRROR_ROWS and agreement >= p.calm_agreement
-    calm = calm and mirror_strength >= p.mirror_min_ncc
-    line = a * (np.arange(cols) + 0.5) + b
     seed = max(1, int(round(p.seed_frac * rows)))
     if calm:
         water = np.broadcast_to(row_idx >= line[None, :] + band, (rows, cols))
@@ -252,7 +308,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         mirror_term = p.chop_mirror_weight * unit * np.maximum(ncc, 0.0)
     for _ in range(p.n_iter):
         if water.sum() < MIN_SEED_PIXELS:
-            return not_found(width, f"fewer than {MIN_SEED_PIXELS} water seed pixels")
+            return f"fewer than {MIN_SEED_PIXELS} water seed pixels"
         ratio = water_log_ratio(feats, water, land, p.n_water, p.n_land, clip=p.clip)
         evidence = band_evidence(ratio, band, p.edge_gap) + mirror_term
         if calm:
@@ -261,9 +317,24 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         margin = max(1, band // 2)
         water = row_idx >= path[None, :] + margin
         land = row_idx < path[None, :] - margin
+    return path, evidence, ratio
+
+
+def _water_edge(image: np.ndarray, p: WaterEdgeParams, force: bool | None = None) -> Outcome:
+    height, width = image.shape[:2]
+    feats, scale = pixel_features(image, min(p.work_width, width))
+    rows, cols = feats.shape[:2]
+    band = max(2, int(round(p.band_frac * rows)))
+    unit = band * p.clip
+    ncc, line, calm, mirror = _mirror_test(feats[..., 0], p)
+    if force is not None:
+        calm = force
+    res = _hypothesis(feats, ncc, line, calm, p)
+    if isinstance(res, str):
+        return not_found(width, res)
+    path, evidence, ratio = res
     strength = float(np.mean(evidence[path, np.arange(cols)]) / (2 * unit))
-    model = {"kind": "curve", "calm": bool(calm), "mirror_agreement": agreement}
-    model.update(mirror_ncc=mirror_strength, evidence=strength)
+    model = {"kind": "curve", "calm": bool(calm), **mirror, "evidence": strength}
     if strength < p.min_evidence:
         return not_found(width, f"no water edge (evidence {strength:.3f})", model)
     y = to_full_resolution(path.astype(np.float64), rows, height, width)

@@ -2,12 +2,13 @@
 
 import itertools
 
+import cv2
 import numpy as np
 import pytest
 
-from detector import detect
+from detector import detect, water_edge
 from detector.curve import viterbi_truncated_l1
-from detector.mirror import mirror_line, mirror_ncc
+from detector.mirror import mirror_line, mirror_ncc, mirror_ncc_on
 from detector.synthetic import make_reflection_scene, make_scene
 from detector.water_edge import WaterEdgeParams, band_evidence, running_median
 from detector.water_model import fit_mixture, mixture_loglik, water_log_ratio
@@ -88,6 +89,22 @@ def test_mirror_line_finds_a_reflection_axis():
     assert abs(a) < 0.01 and b == pytest.approx(60.0, abs=1.0)
 
 
+def test_mirror_ncc_windows_and_one_row_per_column():
+    # the 2-D window pools the sums of 11 columns: equal to the NCC of the stacked columns;
+    # the per-column version at a level boundary is the full map's row
+    rng = np.random.default_rng(3)
+    luma = cv2.GaussianBlur(rng.normal(0, 10, (60, 40)).astype(np.float32), (0, 0), 1.5)
+    full = mirror_ncc(luma, 12, 0.05, 11)
+    above = luma[30 - 12 : 30][::-1, 15:26].T.ravel().astype(np.float64)
+    below = luma[30 : 30 + 12, 15:26].T.ravel().astype(np.float64)
+    cov = np.mean(above * below) - above.mean() * below.mean()
+    ref = cov / np.sqrt((above.var() + 0.05) * (below.var() + 0.05))
+    assert full[30, 20] == pytest.approx(ref, abs=1e-9)
+    on = mirror_ncc_on(luma, np.full(40, 30), 12, 0.05, 11)
+    assert np.allclose(on, full[30], atol=1e-12)
+    assert np.array_equal(mirror_ncc(luma, 12, 0.5), mirror_ncc(luma, 12, 0.5, 1))
+
+
 # straight, tilted and curved lit shores, and calm mirrors, at three image widths:
 # every window of the method scales with the image, so its error (in image pixels)
 # stays small at every size. Bounds: measured 0.05-0.32 px; 1 px is a third of the
@@ -101,6 +118,72 @@ def test_detects_lit_shores_and_mirrors_at_any_size(width):
         wl = detect(scene.image, "water-edge")
         assert wl.ok and wl.model["calm"] is calm
         assert np.mean(np.abs(wl.y - scene.waterline)) < 1.0
+
+
+def open_water_with_bands(seed: int, height=288, width=704, horizon=100, axis=190):
+    """Sky over open water whose rows of lightness are symmetric about ``axis``, inside it.
+
+    The bands (a cosine of 28 rows under a Gaussian envelope of 45 rows, 14 L levels) are
+    constant along each row, as long swell and the sky's reflection seen from a low
+    camera make them; wind waves (noise blurred 10 x 1 pixels) and sensor noise on top.
+    """
+    rng = np.random.default_rng(seed)
+    y = np.arange(height)[:, None] + 0.5
+    sky = np.array([175.0, 190.0, 205.0]) - 0.25 * y[..., None] + np.zeros((1, width, 3))
+    bands = 14.0 * np.cos(2 * np.pi * (y - axis) / 28.0) * np.exp(-(((y - axis) / 45.0) ** 2))
+    noise = rng.normal(0, 1, (height, width)).astype(np.float32)
+    waves = cv2.GaussianBlur(noise, (0, 0), sigmaX=10, sigmaY=1.0)
+    waves *= 5.0 / waves.std()
+    water = np.array([55.0, 70.0, 80.0]) + (bands + waves)[..., None]
+    img = np.where((y < horizon)[..., None], sky, water) + rng.normal(0, 1.5, (height, width, 3))
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_symmetric_bands_in_open_water_are_no_mirror(seed):
+    # every column's profile is symmetric about row 190, 90 rows below the horizon: the
+    # per-column test agrees on that line (0.90-0.94 of the columns, median NCC 0.72);
+    # alone (the previous method, xsigma = cols = 0) it keeps the path in the water, 27 px
+    # off. A mirror repeats what varies along the row too: along that line the 2-D NCC of
+    # the row-varying part is ~0 (measured < 0.01), so the chop models find the horizon
+    # (measured 0.85-0.91 px)
+    img = open_water_with_bands(seed)
+    wl = detect(img, "water-edge")
+    assert wl.ok and not wl.model["calm"] and wl.model["mirror_agreement"] > 0.8
+    assert wl.model["mirror_row_ncc"] < 0.1 and wl.model["mirror_ncc_2d"] < 0.2
+    assert np.mean(np.abs(wl.y - 100.0)) < 2.0
+    old = detect(img, "water-edge", mirror_xsigma=0.0, mirror_cols=0.0)
+    assert old.model["calm"] and np.mean(np.abs(old.y - 100.0)) > 20.0
+
+
+@pytest.mark.parametrize("slope", [0.06, -0.06])
+def test_a_tilted_mirror_stays_calm(slope):
+    # a 42-row tilt across the frame: the 2-D window (0.03 W) and the row high-pass lower
+    # the median NCC on the line from 0.96 to 0.76, still calm; error measured 0.10-0.11 px
+    sc = make_reflection_scene(288, 704, slope=slope, seed=5, bank_height=0.3 * 288)
+    wl = detect(sc.image, "water-edge")
+    assert wl.ok and wl.model["calm"] and wl.model["mirror_agreement"] > 0.8
+    assert np.mean(np.abs(wl.y - sc.waterline)) < 0.5
+
+
+def test_a_dark_calm_bank_stays_calm(monkeypatch):
+    # a sunset: a near-black bank (L* 2-4) mirrored under a bright sky. Its row-varying
+    # part is faint, so the check along the line uses a tenth of the NCC's variance
+    # floor (measured 0.57; with the full floor 0.13, under the 0.3 needed: chop, 113 px)
+    sc = make_reflection_scene(
+        288,
+        704,
+        seed=5,
+        bank_height=0.4 * 288,
+        bank_rgb=(6, 8, 5),
+        sky_rgb=(240, 190, 120),
+        body_rgb=(4, 4, 4),
+    )
+    wl = detect(sc.image, "water-edge")
+    assert wl.ok and wl.model["calm"] and wl.model["mirror_row_ncc"] > 0.45
+    assert np.mean(np.abs(wl.y - sc.waterline)) < 0.5
+    monkeypatch.setattr(water_edge, "MIRROR_FLOOR_LINE", water_edge.MIRROR_FLOOR)
+    assert not detect(sc.image, "water-edge").model["calm"]
 
 
 def test_follows_a_hull_down_to_the_water():
@@ -133,6 +216,10 @@ def test_params_are_checked():
         WaterEdgeParams(chop_mirror_weight=-0.5)
     with pytest.raises(ValueError, match="smooth_frac"):
         WaterEdgeParams(smooth_frac=0.5)
+    with pytest.raises(ValueError, match="mirror_xsigma"):
+        WaterEdgeParams(mirror_xsigma=-0.1)
+    with pytest.raises(ValueError, match="mirror_cols"):
+        WaterEdgeParams(mirror_cols=0.5)
 
 
 def test_running_median_removes_spikes_and_keeps_steps():
