@@ -320,15 +320,13 @@ def _hypothesis(feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEd
     return path, evidence, ratio
 
 
-def _water_edge(image: np.ndarray, p: WaterEdgeParams, force: bool | None = None) -> Outcome:
+def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
     feats, scale = pixel_features(image, min(p.work_width, width))
     rows, cols = feats.shape[:2]
     band = max(2, int(round(p.band_frac * rows)))
     unit = band * p.clip
     ncc, line, calm, mirror = _mirror_test(feats[..., 0], p)
-    if force is not None:
-        calm = force
     res = _hypothesis(feats, ncc, line, calm, p)
     if isinstance(res, str):
         return not_found(width, res)
