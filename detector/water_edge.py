@@ -210,14 +210,19 @@ def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int
     if y0.shape != (image.shape[1],):
         raise ValueError(f"y0 must be ({image.shape[1]},), got {y0.shape}")
     height, width = image.shape[:2]
-    lab = cv2.blur(cv2.cvtColor(image.astype(np.float32) / 255.0, cv2.COLOR_RGB2Lab), (5, 1))
-    cum = np.concatenate([np.zeros((1, width, 3), np.float32), np.cumsum(lab, axis=0)])
     offsets = np.arange(-radius, radius + 1)
     rows = np.round(y0).astype(np.intp)[None, :] + offsets[:, None]
     rows = np.clip(rows, band, height - band)
+    # only the rows the sums reach (the colour conversion of a whole 1280x720 frame was
+    # 13 % of the method's time); the horizontal blur is row-local, so nothing changes
+    lo, hi = int(rows.min()) - band, int(rows.max()) + band
+    window = image[lo:hi].astype(np.float32) / 255.0
+    lab = cv2.blur(cv2.cvtColor(window, cv2.COLOR_RGB2Lab), (5, 1))
+    cum = np.concatenate([np.zeros((1, width, 3), np.float32), np.cumsum(lab, axis=0)])
+    rows_w = rows - lo
     cols = np.arange(width)[None, :]
-    below = cum[rows + band, cols] - cum[rows, cols]
-    above = cum[rows, cols] - cum[rows - band, cols]
+    below = cum[rows_w + band, cols] - cum[rows_w, cols]
+    above = cum[rows_w, cols] - cum[rows_w - band, cols]
     return parabola_peak(np.linalg.norm(below - above, axis=-1), rows)
 
 
