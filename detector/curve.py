@@ -216,26 +216,47 @@ def viterbi_truncated_l1(cost: np.ndarray, lam: float, jump: float) -> np.ndarra
     if cost.ndim != 2 or lam < 0 or jump < 0:
         raise ValueError(f"need a (K, N) cost and lam, jump >= 0, got {cost.shape}, {lam}, {jump}")
     n_states, n = cost.shape
-    ks = np.arange(n_states)
-    back = np.empty((n, n_states), dtype=np.intp)
+    lk = lam * np.arange(n_states)
+    # forward: the path costs only (the lower envelope of the L1 cones from two running
+    # minima, capped at the best state plus the jump); the arguments are recovered for
+    # the one state the path takes per column on the way back, which costs far fewer
+    # array operations than storing them for every state
+    totals = np.empty((n, n_states))
     total = cost[:, 0].astype(np.float64)
+    totals[0] = total
+    minacc = np.minimum.accumulate
     for j in range(1, n):
-        up_val, up_arg = _running_min(total - lam * ks)
-        dn_val, dn_arg = _running_min((total + lam * ks)[::-1])
-        up = up_val + lam * ks
-        down = dn_val[::-1] - lam * ks
-        best = np.where(up <= down, up, down)
-        arg = np.where(up <= down, up_arg, (n_states - 1 - dn_arg)[::-1])
-        g = int(np.argmin(total))
-        far = best > total[g] + jump
-        best = np.where(far, total[g] + jump, best)
-        back[j] = np.where(far, g, arg)
-        total = best + cost[:, j]
+        up = minacc(total - lk)
+        up += lk
+        down = minacc((total + lk)[::-1])[::-1]
+        down -= lk
+        np.minimum(up, down, out=up)
+        np.minimum(up, total.min() + jump, out=up)
+        total = up + cost[:, j]
+        totals[j] = total
     path = np.empty(n, dtype=np.intp)
     path[-1] = int(np.argmin(total))
     for j in range(n - 1, 0, -1):
-        path[j - 1] = back[j, path[j]]
+        path[j - 1] = _best_predecessor(totals[j - 1], int(path[j]), lk, jump)
     return path
+
+
+def _best_predecessor(prev: np.ndarray, k: int, lk: np.ndarray, jump: float) -> int:
+    """The state before ``k`` on the optimal path, with the forward pass's tie rules.
+
+    From below (states ``<= k``) the last state attaining the minimum wins, from above
+    the first; below wins a tie between the two; a step that costs more than the best
+    state plus ``jump`` is replaced by a jump from the first best state.
+    """
+    below = prev[: k + 1] - lk[: k + 1]
+    i_up = k - int(np.argmin(below[::-1]))
+    up = below[i_up] + lk[k]
+    above = prev[k:] + lk[k:]
+    i_dn = int(np.argmin(above))
+    down = above[i_dn] - lk[k]
+    best, arg = (up, i_up) if up <= down else (down, k + i_dn)
+    g = int(np.argmin(prev))
+    return g if best > prev[g] + jump else arg
 
 
 def _running_min(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
