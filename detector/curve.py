@@ -259,13 +259,6 @@ def _best_predecessor(prev: np.ndarray, k: int, lk: np.ndarray, jump: float) -> 
     return g if best > prev[g] + jump else arg
 
 
-def _running_min(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Prefix minima of ``values`` and the index where each is attained (last on ties)."""
-    acc = np.minimum.accumulate(values)
-    idx = np.maximum.accumulate(np.where(values <= acc, np.arange(values.shape[0]), 0))
-    return acc, idx
-
-
 def vertex_shift(below: np.ndarray, peak: np.ndarray, above: np.ndarray) -> np.ndarray:
     """Offset of the parabola's vertex through three samples at -1, 0, +1, within +-0.5.
 
