@@ -45,17 +45,12 @@ def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float, cols: int = 1) ->
         raise ValueError(f"luma must be (h, w) and depth >= 1, got {luma.shape}, {depth}")
     rows = luma.shape[0]
     padded = np.pad(luma.astype(np.float64), ((depth, depth), (0, 0)), mode="edge")
-    # every boundary at once: row slices (views) in place of _ncc's gathers, same sums
-    sums = [np.zeros((rows + 1, luma.shape[1])) for _ in range(5)]
-    for d in range(depth):
-        above = padded[depth - 1 - d : depth - d + rows]
-        below = padded[depth + d : depth + d + rows + 1]
-        sums[0] += above
-        sums[1] += below
-        sums[2] += above * above
-        sums[3] += below * below
-        sums[4] += above * below
-    return _normalise(*sums, depth, var_floor, cols)
+    # every boundary at once: row slices (views), where _ncc gathers
+    pairs = (
+        (padded[depth - 1 - d : depth - d + rows], padded[depth + d : depth + d + rows + 1])
+        for d in range(depth)
+    )
+    return _normalise(*_pair_sums(pairs, (rows + 1, luma.shape[1])), depth, var_floor, cols)
 
 
 def mirror_ncc_on(
@@ -75,17 +70,21 @@ def mirror_ncc_on(
 
 
 def _ncc(padded, b, cols, depth: int, floor: float, window: int = 1) -> np.ndarray:
-    shape = np.broadcast(b, cols).shape
-    sa, sb, saa, sbb, sab = (np.zeros(shape) for _ in range(5))
-    for d in range(depth):
-        above = padded[b - 1 - d, cols]
-        below = padded[b + d, cols]
-        sa += above
-        sb += below
-        saa += above * above
-        sbb += below * below
-        sab += above * below
-    return _normalise(sa, sb, saa, sbb, sab, depth, floor, window)
+    pairs = ((padded[b - 1 - d, cols], padded[b + d, cols]) for d in range(depth))
+    sums = _pair_sums(pairs, np.broadcast(b, cols).shape)
+    return _normalise(*sums, depth, floor, window)
+
+
+def _pair_sums(pairs, shape: tuple[int, ...]) -> list[np.ndarray]:
+    """Sums of ``a``, ``b``, ``a^2``, ``b^2`` and ``a b`` over (above, below) pairs."""
+    sums = [np.zeros(shape) for _ in range(5)]
+    for above, below in pairs:
+        sums[0] += above
+        sums[1] += below
+        sums[2] += above * above
+        sums[3] += below * below
+        sums[4] += above * below
+    return sums
 
 
 def _normalise(sa, sb, saa, sbb, sab, depth: int, floor: float, window: int) -> np.ndarray:
