@@ -262,14 +262,15 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
     if p.mirror_highpass > 0:
         luma = luma - cv2.GaussianBlur(luma, (0, 0), p.mirror_highpass)
     depth = int(round(p.mirror_depth * rows))
-    ncc = mirror_ncc(luma, max(3, depth), MIRROR_FLOOR)
+    ncc_depth = max(3, depth)
+    ncc = mirror_ncc(luma, ncc_depth, MIRROR_FLOOR)
     across = luma
     if p.mirror_xsigma > 0:
         # only what varies along the row: horizontal bands are symmetric in open water too
         blur = cv2.GaussianBlur(luma, (0, 0), sigmaX=p.mirror_xsigma * cols, sigmaY=0.01)
         across = luma - blur
     window = max(1, int(round(p.mirror_cols * cols))) | 1
-    ncc_2d = mirror_ncc(across, max(3, depth), MIRROR_FLOOR, window)
+    ncc_2d = mirror_ncc(across, ncc_depth, MIRROR_FLOOR, window)
     x = np.arange(cols) + 0.5
     enough = depth >= MIN_MIRROR_ROWS
     # (a) the per-column test, verified: along its line the 2-D NCC of the row-varying
@@ -277,7 +278,7 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
     a, b, agreement, strength = mirror_line(ncc)
     line = a * x + b
     on_line = np.round(line).astype(np.intp)
-    row_ncc = mirror_ncc_on(across, on_line, max(3, depth), MIRROR_FLOOR_LINE, window)
+    row_ncc = mirror_ncc_on(across, on_line, ncc_depth, MIRROR_FLOOR_LINE, window)
     row_ncc = float(np.median(row_ncc))
     model = {"mirror_agreement": agreement, "mirror_ncc": strength, "mirror_row_ncc": row_ncc}
     calm = enough and agreement >= p.calm_agreement and strength >= p.mirror_min_ncc
@@ -292,7 +293,10 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
 
 
 def _hypothesis(feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEdgeParams):
-    """Steps 2-5 under one hypothesis: ``(path, evidence, ratio)`` or a reason string."""
+    """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
+
+    ``strength`` is the path's mean evidence as a share of ``2 * band * clip``.
+    """
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
     bound_idx = np.arange(rows + 1)[:, None]
@@ -322,21 +326,19 @@ def _hypothesis(feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEd
         margin = max(1, band // 2)
         water = row_idx >= path[None, :] + margin
         land = row_idx < path[None, :] - margin
-    return path, evidence, ratio
+    strength = float(np.mean(evidence[path, np.arange(cols)]) / (2 * unit))
+    return path, strength, ratio
 
 
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
     feats, scale = pixel_features(image, min(p.work_width, width))
-    rows, cols = feats.shape[:2]
-    band = max(2, int(round(p.band_frac * rows)))
-    unit = band * p.clip
+    rows = feats.shape[0]
     ncc, line, calm, mirror = _mirror_test(feats[..., 0], p)
     res = _hypothesis(feats, ncc, line, calm, p)
     if isinstance(res, str):
         return not_found(width, res)
-    path, evidence, ratio = res
-    strength = float(np.mean(evidence[path, np.arange(cols)]) / (2 * unit))
+    path, strength, ratio = res
     model = {"kind": "curve", "calm": bool(calm), **mirror, "evidence": strength}
     if strength < p.min_evidence:
         return not_found(width, f"no water edge (evidence {strength:.3f})", model)
