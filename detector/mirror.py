@@ -9,7 +9,9 @@ its own image.
 
 On chop the reflection breaks up and the NCC peaks at random rows; so the per-column
 peaks are first tested for lying on one line (:func:`mirror_line`), and the cue is used
-only when a large share of columns agree.
+only when a large share of columns agree; where the peaks scatter about several axes of
+nearly equal NCC (a facade's floors, boats in front of a quay), the line along which the
+median NCC is largest (:func:`strongest_line`) is tried as well.
 """
 
 from __future__ import annotations
@@ -140,6 +142,49 @@ def mirror_line(
     on_line = np.clip(np.round(line).astype(np.intp), 0, ncc.shape[0] - 1)
     strength = float(np.median(ncc[on_line, np.arange(width)]))
     return float(a[best]), float(b[best]), agreement, strength
+
+
+def strongest_line(ncc: np.ndarray, lo: int, hi: int, step: int = 2) -> tuple[float, float, float]:
+    """The straight line along which the median NCC is largest, end rows in ``[lo, hi]``.
+
+    :func:`mirror_line` fits a line to each column's NCC *peak*, which scatters where a
+    column has several mirror axes of nearly equal NCC: a facade's repeated floors, or
+    boats moored in front of a quay, each with its own axis. Along the true axis most
+    columns still score high, so here every line whose end rows (at ``x = 0`` and
+    ``x = w``) lie on a grid of ``step`` rows in ``[lo, hi]`` is scored by its median NCC.
+
+    Parameters
+    ----------
+    ncc : (h + 1, w) ndarray
+        :func:`mirror_ncc`.
+    lo, hi : int
+        Range of the end rows, ``0 <= lo <= hi <= h``.
+    step : int
+        Grid spacing of the end rows.
+
+    Returns
+    -------
+    a, b, strength : float
+        The line ``row = a * (j + 0.5) + b`` and its median NCC.
+
+    Examples
+    --------
+    >>> ncc = np.zeros((11, 8)); ncc[6, :] = 1.0; ncc[2, :3] = 2.0
+    >>> a, b, strength = strongest_line(ncc, 0, 10, 1)
+    >>> round(a, 6), round(b, 6), strength
+    (0.0, 6.0, 1.0)
+    """
+    if ncc.ndim != 2 or not 0 <= lo <= hi < ncc.shape[0] or step < 1:
+        raise ValueError(f"need a 2-D ncc and 0 <= lo <= hi < {ncc.shape[0]}, step >= 1")
+    width = ncc.shape[1]
+    ends = np.arange(lo, hi + 1, step, dtype=np.float64)
+    left, right = (e.ravel() for e in np.meshgrid(ends, ends, indexing="ij"))
+    t = (np.arange(width) + 0.5) / width
+    rows = np.round(left[:, None] + (right - left)[:, None] * t[None, :]).astype(np.intp)
+    median = np.median(ncc[rows, np.arange(width)[None, :]], axis=1)
+    best = int(np.argmax(median))
+    a = (right[best] - left[best]) / width
+    return float(a), float(left[best]), float(median[best])
 
 
 def refine_on_mirror(

@@ -20,7 +20,10 @@ Steps (all windows scale with the image: features are computed on a copy
    pooled): (a) the per-column line counts only if the 2-D NCC along it reaches
    ``mirror_min_row_ncc``; (b) otherwise the same test on the 2-D NCC (its own line),
    which finds mirrors whose column peaks scatter too much (Figs. of ``paper-figures``,
-   marinas).
+   marinas); (c) otherwise the straight line along which the median 2-D NCC is largest
+   (:func:`detector.mirror.strongest_line`), if it reaches ``mirror_min_line_ncc``: a
+   facade's repeated floors, or boats moored in front of a quay with axes of their own,
+   give each column several peaks of nearly equal NCC, and no line through the peaks.
 2. **Water and land models** (:mod:`detector.water_model`): mixtures of colour and
    texture fitted to seed pixels: on chop the bottom ``seed_frac`` of the frame as water
    and the top ``seed_frac`` as land/sky; on calm water the pixels more than one band
@@ -64,7 +67,14 @@ import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
-from .mirror import mirror_line, mirror_ncc, mirror_ncc_on, parabola_peak, refine_on_mirror
+from .mirror import (
+    mirror_line,
+    mirror_ncc,
+    mirror_ncc_on,
+    parabola_peak,
+    refine_on_mirror,
+    strongest_line,
+)
 from .water_model import pixel_features, water_log_ratio
 from .water_refine import band_evidence, refine_on_water_model
 
@@ -74,6 +84,9 @@ MIRROR_FLOOR = 0.5  # variance floor of the mirror NCC, squared L* units
 # along a given line no maximum is taken, and a 2-D window pools ~400 pixels: a tenth of
 # the floor keeps dark banks (L* 2-10) from being floored to NCC ~0.1
 MIRROR_FLOOR_LINE = 0.05
+# test (c) takes the best of ~10^3 lines: with few pixels per 2-D window the best median
+# NCC of a lit shore is high by chance (0.51 at 88 x 36, 33 pixels; 0.15-0.30 from 110)
+MIN_LINE_NCC_PIXELS = 128
 
 
 @dataclass(frozen=True)
@@ -125,6 +138,11 @@ class WaterEdgeParams:
         Step 1: columns pooled by the 2-D NCC, a fraction of the width. 0.03 (with (b)
         alone: 0.06 as many calm decisions on the renders; 0 with the row high-pass too
         noisy, 4 true calms of ``paper-figures`` and 16 of the open-water suite lost).
+    mirror_min_line_ncc : float
+        Step 1 (c): median 2-D NCC along the best straight line (end rows at least
+        ``mirror_depth * h`` from the top and bottom) that makes water calm when (a) and
+        (b) do not (above 1: off). 0.4 (Lake Garda's chop frames reach at most 0.34;
+        the calm marinas with facades and moored boats that (a) and (b) miss, 0.40-0.57).
     mirror_weight : float
         Weight of the mirror NCC on calm water, in units of ``band * clip``. 2.
     corridor_frac : float
@@ -171,6 +189,7 @@ class WaterEdgeParams:
     mirror_min_row_ncc: float = 0.3
     mirror_xsigma: float = 0.05
     mirror_cols: float = 0.03
+    mirror_min_line_ncc: float = 0.4
     mirror_weight: float = 2.0
     corridor_frac: float = 0.06
     chop_mirror_weight: float = 0.5
@@ -289,6 +308,14 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
     if not calm and enough and agreement_2d >= p.calm_agreement:
         calm = strength_2d >= p.mirror_min_ncc
         line = a2 * x + b2
+    # (c) the peaks scatter about several axes (a facade's floors, boats before a quay):
+    # the line of the largest median 2-D NCC, among lines with full windows on both sides
+    pooled = ncc_depth * window >= MIN_LINE_NCC_PIXELS
+    if not calm and enough and pooled and p.mirror_min_line_ncc <= 1.0 and rows >= 2 * depth:
+        a3, b3, strength_line = strongest_line(ncc_2d, depth, rows - depth)
+        model["mirror_line_ncc"] = strength_line
+        if strength_line >= p.mirror_min_line_ncc:
+            calm, line = True, a3 * x + b3
     return ncc, line, bool(calm), model
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from detector import detect, water_edge
 from detector.curve import viterbi_truncated_l1
-from detector.mirror import mirror_line, mirror_ncc, mirror_ncc_on
+from detector.mirror import mirror_line, mirror_ncc, mirror_ncc_on, strongest_line
 from detector.synthetic import make_reflection_scene, make_scene
 from detector.water_edge import WaterEdgeParams, band_evidence, running_median
 from detector.water_model import fit_mixture, mixture_loglik, water_log_ratio
@@ -184,6 +184,69 @@ def test_a_dark_calm_bank_stays_calm(monkeypatch):
     assert np.mean(np.abs(wl.y - sc.waterline)) < 0.5
     monkeypatch.setattr(water_edge, "MIRROR_FLOOR_LINE", water_edge.MIRROR_FLOOR)
     assert not detect(sc.image, "water-edge").model["calm"]
+
+
+def test_strongest_line_takes_the_axis_most_columns_share():
+    # two axes, rows 20 and 31, each the peak of half the columns (alternating): no line
+    # through the peaks holds half of them, but along row 31 every column scores 0.8
+    ncc = np.zeros((41, 60))
+    ncc[31, :] = 0.8
+    ncc[20, ::2] = 0.9
+    ncc[31, 1::2] = 0.95
+    assert mirror_line(ncc)[2] < 0.6
+    a, b, strength = strongest_line(ncc, 10, 35, 1)
+    assert a == 0.0 and b == 31.0 and strength == pytest.approx(0.875)
+    # a tilted axis: rows 10 to 30 across the width, found on a grid of 2 rows
+    tilted = np.zeros((41, 60))
+    tilted[np.round(10 + 20 * (np.arange(60) + 0.5) / 60).astype(int), np.arange(60)] = 1.0
+    a, b, strength = strongest_line(tilted, 0, 40, 2)
+    assert (a * 60, b, strength) == (pytest.approx(20.0), 10.0, 1.0)
+    with pytest.raises(ValueError, match="lo <= hi"):
+        strongest_line(ncc, 30, 20)
+
+
+def calm_marina(seed: int, height=288, width=704, quay=150.0, boat_axis=168.0):
+    """A calm harbour: a facade of uneven floors behind a quay, two white boats moored
+    in front with their own, lower, reflection axis over 58 % of the width; the water
+    mirrors everything with a gain of 0.6 plus the water body's light. Returns the RGB
+    image and the truth: the quay line, and the boats' axis where they are."""
+    rng = np.random.default_rng(seed)
+    y = np.arange(height)[:, None] + 0.5
+    x = np.arange(width)[None, :] + 0.5
+    tops = np.cumsum(rng.uniform(18.0, 32.0, 8))  # floor heights over the quay
+    shift = rng.uniform(0.0, 40.0, 8)  # windows not above one another
+
+    def facade(above):
+        k = np.minimum(np.searchsorted(tops, above), 7)
+        base = np.where(k > 0, tops[np.maximum(k - 1, 0)], 0.0)
+        u = above - base
+        rad = np.where(u < 7.0, 200.0, 150.0)
+        windows = (((x + shift[k]) % 40.0) < 18.0) & (u > 10.0) & (u < 0.75 * (tops[k] - base))
+        return np.where(above < 130.0, np.where(windows, 60.0, rad), 225.0)
+
+    img = np.where(quay - y >= 0, facade(quay - y), 0.6 * facade(y - quay) + 20.0)
+    boats = ((x[0] > 40) & (x[0] < 260)) | ((x[0] > 330) & (x[0] < 520))
+    hull = boat_axis - y
+    img = np.where((hull >= 0) & (hull < 22.0) & boats, 235.0, img)
+    img = np.where((hull < 0) & (hull > -22.0) & boats, 0.6 * 235.0 + 20.0, img)
+    truth = np.where(boats, boat_axis, quay)
+    img = img[..., None] * np.array([1.0, 0.97, 0.92]) + rng.normal(0, 2.0, (height, width, 3))
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8), truth
+
+
+def test_a_calm_marina_with_scattered_mirror_peaks_is_calm():
+    # the boats' axis and the quay's split the columns' NCC peaks: neither the per-column
+    # test (agreement 0.08) nor the 2-D one (0.08) finds a line through them, and the chop
+    # models take the boats' tops (13.1 px). Along the best straight line the median 2-D
+    # NCC is 0.50 (Lake Garda's chop frames: at most 0.34): calm, 3.3 px (the white hulls
+    # have no structure to mirror, so their own line comes from the colour step alone)
+    img, truth = calm_marina(0)
+    wl = detect(img, "water-edge")
+    assert wl.ok and wl.model["calm"] and wl.model["mirror_line_ncc"] > 0.45
+    assert max(wl.model["mirror_agreement"], wl.model["mirror_agreement_2d"]) < 0.2
+    assert np.mean(np.abs(wl.y - truth)) < 4.0
+    off = detect(img, "water-edge", mirror_min_line_ncc=2.0)
+    assert not off.model["calm"] and np.mean(np.abs(off.y - truth)) > 10.0
 
 
 def test_follows_a_hull_down_to_the_water():
