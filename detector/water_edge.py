@@ -142,7 +142,8 @@ class WaterEdgeParams:
         Step 1 (c): median 2-D NCC along the best straight line (end rows at least
         ``mirror_depth * h`` from the top and bottom) that makes water calm when (a) and
         (b) do not (above 1: off). 0.4 (Lake Garda's chop frames reach at most 0.34;
-        the calm marinas with facades and moored boats that (a) and (b) miss, 0.40-0.57).
+        the calm renders that (a) and (b) miss, marinas with moored boats and city
+        rivers, 0.37-0.85).
     mirror_weight : float
         Weight of the mirror NCC on calm water, in units of ``band * clip``. 2.
     corridor_frac : float
