@@ -29,6 +29,7 @@ instead.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import cv2
@@ -77,6 +78,16 @@ def _log_luts(offsets: tuple[float, float, float]) -> np.ndarray:
     return np.log(np.arange(256, dtype=np.float64)[:, None] + offs)[None].astype(np.float32)
 
 
+@functools.lru_cache(maxsize=8)
+def _channel_log_luts(offsets: tuple[float, float, float]) -> tuple[np.ndarray, ...]:
+    """The three tables of :func:`_log_luts`, each ``(256,)`` float32, contiguous, read-only."""
+    luts = _log_luts(offsets)
+    out = tuple(np.ascontiguousarray(luts[0, :, c]) for c in range(3))
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
 def _combine(image: np.ndarray, offsets, weights: list[float]) -> np.ndarray:
     """``w0 log(R + o1) + w1 log(G + o2) + w2 log(B + o3) [+ w3]`` per pixel, float32."""
     logs = cv2.LUT(image, _log_luts(offsets))
@@ -105,6 +116,15 @@ def log_chromaticity(
         ``log(R + o1) + log(G + o2) - eta * log(B + o3)``.
     """
     validate_image(image)
+    if float(eta) == 2.0:
+        # the same sums as the transform below, (log R + log G) - 2 log B in float32 (the
+        # product by 2 is exact), on per-channel planes: 1.4x faster (the 3-channel look-up
+        # into float32 is OpenCV's slow path); equal on all 2^24 RGB triples
+        # (tests/detector/test_detector_robust_fast.py)
+        lut_r, lut_g, lut_b = _channel_log_luts(tuple(float(o) for o in offsets))
+        r, g, b = cv2.split(image)
+        logs_rg = cv2.add(cv2.LUT(r, lut_r), cv2.LUT(g, lut_g))
+        return cv2.scaleAdd(cv2.LUT(b, lut_b), -2.0, logs_rg)
     # eq. (4): one table look-up per channel, then a per-pixel linear combination
     return _combine(image, offsets, [1.0, 1.0, -eta])
 
