@@ -98,12 +98,13 @@ def sky_mask(
     # division (x / 8 is exact in float32, so both tests are the same); the bounds are
     # float32, as numpy compares a float32 plane with a Python float
     grad_ok = cv2.compare(cv2.magnitude(gx, gy), 8.0 * float(np.float32(max_gradient)), cv2.CMP_LE)
-    cand = np.zeros(gray.shape, dtype=np.uint8)
-    np.bitwise_and(cv2.bitwise_and(bright_blue[:stop], grad_ok), 1, out=cand[:stop])
-    cand = cand.view(bool)  # 0 / 255 -> 0 / 1
-    if not cand[0].any():
-        return np.zeros(cand.shape, dtype=bool)
-    return _top_components(cand, min_area * cand.size)
+    # 0 / 255 -> 0 / 1; the rows from `stop` on hold no candidate, so the components (and
+    # their areas) are those of the rows above
+    cand = np.bitwise_and(cv2.bitwise_and(bright_blue[:stop], grad_ok), 1).view(bool)
+    out = np.zeros(gray.shape, dtype=bool)
+    if cand[0].any():
+        out[:stop] = _top_components(cand, min_area * gray.size)
+    return out
 
 
 def _top_components(cand: np.ndarray, min_pixels: float) -> np.ndarray:
