@@ -38,7 +38,6 @@ survive and replace the rest:
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 
 import cv2
@@ -46,8 +45,15 @@ import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .fast_cues import local_cues
-from .global_line import pattern_search
 from .intrinsic import PAPER_ALPHA, PAPER_BETA, PAPER_ETA, PAPER_OFFSETS, log_chromaticity, luma
+from .robust_lines import (
+    _block_centres,
+    _block_index,
+    compass_search,
+    exhaustive_energies,
+    exhaustive_lines,
+    pick_lines,
+)
 from .robust_search import CubicRows, block_sums, max_over_rows, shadow_score
 from .sky import sky_bottom, sky_mask
 
@@ -274,105 +280,6 @@ def interpolated_total(
     return cubic.sum(axis=-1)
 
 
-#: Lines per pass of the exhaustive stage (keeps its temporaries near 128 KiB).
-_LINES_PER_PASS = 512
-
-
-def _block_centres(first: np.ndarray, width: int) -> np.ndarray:
-    """Centres of the column blocks starting at ``first``, as a share of ``width``, float32."""
-    return ((0.5 * (first + np.append(first[1:], width))) / width).astype(np.float32)
-
-
-def _block_index(yl: np.ndarray, yr: np.ndarray, t_b: np.ndarray, h: int) -> np.ndarray:
-    """Flat indices ``(L, B)`` into an ``(H + 1, B)`` block table: each line's nearest row.
-
-    Parameters
-    ----------
-    yl, yr : (L,) ndarray of float
-        Lines through ``(0, yl)`` and ``(W, yr)``.
-    t_b : (B,) ndarray of float32
-        Block centres as a share of the width (:func:`_block_centres`).
-    h : int
-        Image height: rows are clipped to ``[0, H]``.
-    """
-    nb = t_b.size
-    yl32 = np.asarray(yl, dtype=np.float32)[:, None]
-    rows = yl32 + (np.asarray(yr, dtype=np.float32)[:, None] - yl32) * t_b
-    rows += 0.5  # floor(y + 1/2) = nearest row boundary (y >= 0 after the clip)
-    np.clip(rows, 0.0, h + 0.25, out=rows)
-    idx = rows.astype(np.int32)
-    idx *= nb
-    idx += np.arange(nb, dtype=np.int32)
-    return idx
-
-
-@functools.lru_cache(maxsize=2)
-def _exhaustive_lines(h: int, w: int, block: int, coarse_step: float):
-    """The exhaustive stage's lines and gathers for an ``H x W`` frame: ``(yl, yr, idx)``.
-
-    Every line whose end rows lie on the ``coarse_step`` grid (``(L,)`` each) and its
-    flat indices ``(L, B)`` into the table of blocks of ``2 block`` columns. They depend
-    on the frame's size and two parameters only, so they are built once per size
-    (read-only arrays, shared by all frames and threads; 0.9 MB at 704x288, 10 MB at
-    1280x720).
-    """
-    wide = np.arange(0, w, block)[::2]
-    ends = np.unique(np.append(np.arange(0.0, h, coarse_step), float(h)))
-    yl, yr = (g.ravel() for g in np.meshgrid(ends, ends, indexing="ij"))
-    t_b = _block_centres(wide, w)
-    idx = np.concatenate(
-        [
-            _block_index(yl[i : i + _LINES_PER_PASS], yr[i : i + _LINES_PER_PASS], t_b, h)
-            for i in range(0, yl.size, _LINES_PER_PASS)
-        ]
-    )
-    for a in (yl, yr, idx):
-        a.flags.writeable = False
-    return yl, yr, idx
-
-
-def _memoised(energy_fn):
-    """``energy_fn`` evaluating each ``(y_left, y_right)`` once.
-
-    The compass search's 3 x 3 grids overlap after every move (and the candidates'
-    searches meet), so most lines are asked for more than once. A line's energy does
-    not depend on the batch it is evaluated in (each is its own row-wise sum), so
-    the results are those of ``energy_fn``, bit for bit.
-    """
-    cache: dict[tuple[float, float], float] = {}
-
-    def energy(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
-        keys = list(zip(yl.tolist(), yr.tolist(), strict=True))
-        todo = [i for i, k in enumerate(keys) if k not in cache]
-        if todo:
-            for i, e in zip(todo, energy_fn(yl[todo], yr[todo]).tolist(), strict=True):
-                cache[keys[i]] = e
-        return np.array([cache[k] for k in keys])
-
-    return energy
-
-
-def _pick_candidates(
-    yl: np.ndarray, yr: np.ndarray, energy: np.ndarray, k: int, min_gap: float
-) -> list[tuple[float, float]]:
-    """:func:`~detector.global_line.pick_candidates` without sorting every line.
-
-    The ``k`` lowest-energy lines whose end rows differ by more than ``min_gap`` px,
-    chosen greedily: the first minimum (a stable sort's first element) among the lines
-    not yet excluded, then everything within ``min_gap`` of it is excluded. Same
-    choices, same order.
-    """
-    left = np.ones(energy.shape, dtype=bool)
-    chosen: list[tuple[float, float]] = []
-    while len(chosen) < k and left.any():
-        i = int(np.argmin(np.where(left, energy, np.inf)))
-        if not left[i]:  # only +inf energies remain: take the first line left
-            i = int(np.argmax(left))
-        chosen.append((float(yl[i]), float(yr[i])))
-        left &= np.maximum(np.abs(yl - yl[i]), np.abs(yr - yr[i])) > min_gap
-    return chosen
-
-
 def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float, float, dict]:
     """Best line ``(y at x = 0, y at x = W)`` by exhaustive search, refinement and ranking."""
     score = ev.score
@@ -396,25 +303,21 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     x = np.arange(w) + 0.5
     cubic = CubicRows(score)
 
+    t_fine = x / w
+
     def fine(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
-        return -cubic.totals(_line_rows(yl, yr, x, w))
+        return -cubic.line_totals(yl, yr, t_fine)
 
     # every line with end rows on the coarse grid; the gathers depend on the frame's size
     # only, so they are built once per size (in passes of lines: small temporaries)
-    yl, yr, idx = _exhaustive_lines(h, w, p.block, float(p.coarse_step))
-    flat = wide_sum.ravel()
-    energy = np.concatenate(
-        [
-            -np.take(flat, idx[i : i + _LINES_PER_PASS]).sum(axis=1, dtype=np.float64)
-            for i in range(0, yl.size, _LINES_PER_PASS)
-        ]
-    )
-    picks = _pick_candidates(yl, yr, energy, p.n_candidates, 2.0 * p.coarse_step)
-    coarse, fine = _memoised(coarse), _memoised(fine)
+    yl, yr, _ = exhaustive_lines(h, w, p.block, float(p.coarse_step))
+    energy = exhaustive_energies(wide_sum, h, w, p.block, float(p.coarse_step))
+    picks = pick_lines(yl, yr, energy, p.n_candidates, 2.0 * p.coarse_step)
+    memo_coarse, memo_fine = {}, {}
     ranked = []
     for cl, cr in picks:
-        left, right = pattern_search(coarse, cl, cr, 0.5 * p.coarse_step, 1.0)[:2]
-        left, right, e = pattern_search(fine, left, right, 1.0, p.fine_step)[:3]
+        left, right = compass_search(coarse, memo_coarse, cl, cr, 0.5 * p.coarse_step, 1.0)[:2]
+        left, right, e = compass_search(fine, memo_fine, left, right, 1.0, p.fine_step)
         if any(max(abs(left - r[1]), abs(right - r[2])) < 0.5 for r in ranked):
             continue  # converged onto a line already ranked
         y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
@@ -452,7 +355,8 @@ def conclude_robust(
         evidence=round(float(per_col), 6) if use.any() else 0.0,
         shadow_score=round(s, 6),
         shadow_ratio=ratio,
-        sky_fraction=round(float(ev.sky.mean()), 6),
+        # the share numpy's mean gives (an exact count over the size, correctly rounded)
+        sky_fraction=round(cv2.countNonZero(ev.sky.view(np.uint8)) / ev.sky.size, 6),
     )
     gate = float(model.get("line_evidence", 0.0))
     if not use.any():

@@ -125,13 +125,32 @@ class CubicRows:
         coef[3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
         self._coef = coef
 
+    def line_totals(self, yl: np.ndarray, yr: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`totals` of the lines ``y_j = yl + (yr - yl) t_j`` ``(L,)``, bit for bit.
+
+        ``t`` ``(W,)`` is ``(j + 1/2) / W`` (the rows of :func:`detector.robust._line_rows`).
+        A line's rows are monotone in ``j`` (each rounding is), so its first and last
+        columns bound them: the clip is skipped when those lie inside ``[0, H]``, where it
+        changes nothing.
+        """
+        yl = np.asarray(yl, dtype=np.float64)[:, None]
+        y = np.asarray(yr, dtype=np.float64)[:, None] - yl
+        y = y * t
+        y += yl
+        ends = y[:, :: y.shape[1] - 1] if y.shape[1] > 1 else y
+        if ends.min() < 0.0 or ends.max() > self._n_rows - 1.0:
+            return self.totals(y)
+        return self._totals_inside(y)
+
     def totals(self, y: np.ndarray) -> np.ndarray:
         """Summed interpolated evidence ``(L,)`` of boundaries ``y`` ``(L, W)`` (clipped)."""
         if y.ndim != 2 or y.shape[1] != self._w:
             raise ValueError(f"need boundaries (L, {self._w}), got {y.shape}")
-        yc = np.minimum(np.maximum(y, 0.0), self._n_rows - 1.0)
-        k = yc.astype(np.intp)  # segment: floor(yc), yc >= 0
-        np.minimum(k, self._n_rows - 1, out=k)
+        return self._totals_inside(np.minimum(np.maximum(y, 0.0), self._n_rows - 1.0))
+
+    def _totals_inside(self, yc: np.ndarray) -> np.ndarray:
+        """:meth:`totals` of boundaries already inside ``[0, H]``."""
+        k = yc.astype(np.intp)  # segment: floor(yc) <= H, yc >= 0
         u = yc - k
         i = k - self._base
         if i.min() < 0 or i.max() >= self._coef.shape[1]:

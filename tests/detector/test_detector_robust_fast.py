@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from detector.cues import mirror_symmetry
-from detector.global_line import pick_candidates
-from detector.robust import RobustParams, _memoised, _pick_candidates, shadow_score
+from detector.global_line import pattern_search, pick_candidates
+from detector.robust import RobustParams, shadow_score
+from detector.robust_lines import compass_search, pick_lines
 from detector.shadow import region_rgb_means, tam_attenuation
 from detector.sky import _top_components, _top_components_labelled
 
@@ -43,22 +44,44 @@ def test_greedy_candidates_without_a_sort_match_the_sorted_ones(seed):
     yl, yr = (g.ravel() for g in np.meshgrid(ends, ends, indexing="ij"))
     energy = np.round(rng.normal(size=yl.size), 1)  # many exact ties
     for k in (1, 3, 10):
-        assert _pick_candidates(yl, yr, energy, k, 8.0) == pick_candidates(yl, yr, energy, k, 8.0)
+        assert pick_lines(yl, yr, energy, k, 8.0) == pick_candidates(yl, yr, energy, k, 8.0)
 
 
-def test_memoised_energy_is_evaluated_once_per_line():
-    calls = []
+def _memoised(energy_fn):
+    """The memo the line search used before :func:`compass_search`: numpy arrays in and out."""
+    cache = {}
 
     def energy(yl, yr):
-        calls.append(yl.size)
-        return yl * 10.0 + yr
+        keys = list(zip(yl.tolist(), yr.tolist(), strict=True))
+        todo = [i for i, k in enumerate(keys) if k not in cache]
+        if todo:
+            for i, e in zip(todo, energy_fn(yl[todo], yr[todo]).tolist(), strict=True):
+                cache[keys[i]] = e
+        return np.array([cache[k] for k in keys])
 
-    memo = _memoised(energy)
-    np.testing.assert_array_equal(memo(np.array([1.0, 2.0]), np.array([3.0, 4.0])), [13.0, 24.0])
-    np.testing.assert_array_equal(
-        memo(np.array([2.0, 5.0, 1.0]), np.array([4.0, 0.5, 3.0])), [24.0, 50.5, 13.0]
-    )
-    assert calls == [2, 1]
+    return energy
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_compass_search_equals_pattern_search_on_a_memoised_energy(seed):
+    rng = np.random.default_rng(seed)
+    table = np.round(rng.normal(size=(64, 64)), 1)  # a rough landscape with many exact ties
+    batches = ([], [])
+
+    def energy_fn(which):
+        def energy(yl, yr):
+            batches[which].append(list(zip(yl.tolist(), yr.tolist(), strict=True)))
+            i, j = (np.clip(np.floor(v * 2.0), 0, 63).astype(int) for v in (yl, yr))
+            return table[i, j] + 0.01 * (yl - 12.0) ** 2 + 0.01 * (yr - 20.0) ** 2
+
+        return energy
+
+    memo, reference = {}, _memoised(energy_fn(0))
+    for start in ((10.0, 10.0), (20.0, 4.0), (10.0, 10.0)):  # the third meets the memo
+        want = pattern_search(reference, *start, 2.0, 0.125)[:3]
+        got = compass_search(energy_fn(1), memo, *start, 2.0, 0.125)
+        assert got == want
+    assert batches[0] == batches[1]  # the same lines, in the same batches
 
 
 def _mirror_direct(g, k_rows, win, floor):
@@ -125,7 +148,8 @@ def test_shadow_score_on_cropped_bands_equals_the_whole_frame(seed):
 
 
 def test_exhaustive_gathers_are_built_once_per_size_and_read_only():
-    from detector.robust import _block_centres, _block_index, _exhaustive_lines
+    from detector.robust_lines import _block_centres, _block_index
+    from detector.robust_lines import exhaustive_lines as _exhaustive_lines
 
     yl, yr, idx = _exhaustive_lines(40, 96, 8, 4.0)
     assert _exhaustive_lines(40, 96, 8, 4.0)[2] is idx  # cached
@@ -139,3 +163,45 @@ def test_exhaustive_gathers_are_built_once_per_size_and_read_only():
     centres = 0.5 * (wide + np.append(wide[1:], 96))
     rows = np.clip(np.floor(8.0 + 28.0 * centres / 96 + 0.5), 0, 40)
     np.testing.assert_array_equal(idx[i], rows * 6 + np.arange(6))
+
+
+def test_exactness_test_of_the_block_sums():
+    from detector.robust_lines import sums_are_exact
+
+    assert sums_are_exact(np.zeros((3, 4), np.float32), 10)
+    assert sums_are_exact(np.array([[1.0, -32.0, 0.5]], np.float32), 80)
+    # with 2^-10 the smallest, every entry is taken as a multiple of 2^-33 (the unit in the
+    # last place of a float32 in [2^-10, 2^-9)): 32 is 2^38 of them, 2^15 of those 2^53
+    tiny = np.array([[2.0**-10, 32.0]], np.float32)
+    assert sums_are_exact(tiny, 2**15 - 1) and not sums_are_exact(tiny, 2**15)
+    assert not sums_are_exact(np.array([[1.0, np.nan]], np.float32), 2)
+    assert not sums_are_exact(np.array([[1.0, np.inf]], np.float32), 2)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_exhaustive_energies_equal_numpy_take_and_sum(seed):
+    from detector.robust_lines import exhaustive_energies, exhaustive_lines
+
+    rng = np.random.default_rng(seed)
+    h, w = 61, 250
+    yl, yr, idx = exhaustive_lines(h, w, 8, 4.0)
+    table = (rng.random((h + 1, idx.shape[1])) * 30 - 2).astype(np.float32)
+    table[rng.random(table.shape) < 0.2] = -32.0
+    for t in (table, table * np.float32(2.0**-40)):  # exact: remap + reduce; not: numpy
+        want = -np.take(t.ravel(), idx).sum(axis=1, dtype=np.float64)
+        np.testing.assert_array_equal(exhaustive_energies(t, h, w, 8, 4.0), want)
+    t = table.copy()
+    t[3, 2] = 1e-30  # far below the others: the sums are not exact, numpy's order is used
+    want = -np.take(t.ravel(), idx).sum(axis=1, dtype=np.float64)
+    np.testing.assert_array_equal(exhaustive_energies(t, h, w, 8, 4.0), want)
+
+
+def test_log_chromaticity_on_planes_equals_the_transform_on_every_rgb_triple():
+    from detector.intrinsic import _combine, log_chromaticity
+
+    v = np.arange(256, dtype=np.uint8)
+    every = np.stack(np.meshgrid(v, v, v, indexing="ij"), axis=-1).reshape(4096, 4096, 3)
+    for offsets in ((20.0, 15.0, 11.0), (20.83, 15.0, 11.43)):
+        want = _combine(every, offsets, [1.0, 1.0, -2.0])
+        got = log_chromaticity(every, offsets, 2.0)
+        np.testing.assert_array_equal(got.view(np.int32), want.view(np.int32))
