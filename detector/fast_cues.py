@@ -112,10 +112,16 @@ def pad_columns(a: np.ndarray, win: int) -> np.ndarray:
     return cv2.copyMakeBorder(a, 0, 0, left, win - 1 - left, cv2.BORDER_REFLECT)
 
 
-def highpass(g: np.ndarray, g_padded: np.ndarray, win: int) -> np.ndarray:
-    """``g`` minus its mean over ``win`` columns (``g_padded = pad_columns(g, win)``), (H, W)."""
+def highpass(
+    g: np.ndarray, g_padded: np.ndarray, win: int, sums: np.ndarray | None = None
+) -> np.ndarray:
+    """``g`` minus its mean over ``win`` columns (``g_padded = pad_columns(g, win)``), (H, W).
+
+    ``sums``, when given, is ``window_sums(g_padded, win, 1)`` (shared with the band cue).
+    """
     w = g.shape[1]
-    return cv2.scaleAdd(window_sums(g_padded, win, 1)[:, :w], -1.0 / win, g)
+    sums = window_sums(g_padded, win, 1) if sums is None else sums
+    return cv2.scaleAdd(sums[:, :w], -1.0 / win, g)
 
 
 def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: float) -> np.ndarray:
@@ -145,7 +151,7 @@ def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: floa
     for k in range(kk):  # P = sum_k a_k b_k (k-th row above and below the boundary)
         cv2.accumulateProduct(g[kk - 1 - k : kk - 1 - k + n], g[kk + k : kk + k + n], cov)
     s = window_sums(g, 2 * kk, 0)
-    np.copyto(var, window_sums(cv2.multiply(g, g), 2 * kk, 0))
+    _sums_1d(cv2.multiply(g, g), 2 * kk, var)  # window_sums(g^2, 2 K, 0), in place
     ramp = (np.arange(2 * kk, dtype=np.float32) + np.float32(0.5 - kk))[:, None]
     t = cv2.filter2D(g, -1, ramp, anchor=(0, 0), borderType=cv2.BORDER_REPLICATE)[:n]
     st = kk**3 / 3.0 - kk / 12.0  # sum of tau_k^2, tau_k = k + 1/2
@@ -161,7 +167,11 @@ def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: floa
 
 
 def min_band_contrast(
-    features: list[np.ndarray], floors: list[float], h_rows: int, win: int
+    features: list[np.ndarray],
+    floors: list[float],
+    h_rows: int,
+    win: int,
+    sums: list[np.ndarray | None] | None = None,
 ) -> np.ndarray:
     """``min`` of :func:`detector.cues.band_contrasts` at heights ``h_rows`` and ``3 h_rows``.
 
@@ -173,6 +183,8 @@ def min_band_contrast(
         Noise floor of each feature's standard deviation.
     h_rows, win : int
         Rows of the small band, columns pooled.
+    sums : list of ndarray or None, optional
+        ``window_sums(f, win, 1)`` of the features where already computed.
 
     Returns
     -------
@@ -188,8 +200,10 @@ def min_band_contrast(
     lo, nk = 3 * hh, h - 6 * hh + 1  # boundaries k = lo .. lo + nk - 1
     e = [None, None]
     n1 = float(win * hh)
-    for f, fl in zip(features, floors, strict=True):
-        s1 = window_sums(window_sums(f, win, 1), hh, 0)  # band sums, rows r .. r + hh - 1
+    sums = [None] * len(features) if sums is None else sums
+    for f, fl, f_sums in zip(features, floors, sums, strict=True):
+        f_sums = window_sums(f, win, 1) if f_sums is None else f_sums
+        s1 = window_sums(f_sums, hh, 0)  # band sums, rows r .. r + hh - 1
         # minus n T of each band (T: sum of squares), so that adding S^2 gives -(n T - S^2)
         q1 = window_sums(window_sums(cv2.multiply(f, f, scale=-n1), win, 1), hh, 0)
         s3 = cv2.add(cv2.add(s1[: -2 * hh], s1[hh:-hh]), s1[2 * hh :])  # three bands stacked
@@ -263,8 +277,9 @@ def local_cues(
         o1 = min(h + 1, o0 + step)
         a, b = max(0, o0 - margin), min(h, o1 + margin - 1)  # rows these boundaries reach
         g_pad, c_pad = pad_columns(g[a:b], win), pad_columns(c[a:b], win)
-        hp_pad = pad_columns(highpass(g[a:b], g_pad, win), win)
+        g_sums = window_sums(g_pad, win, 1)  # the high-pass and the band cue both need them
+        hp_pad = pad_columns(highpass(g[a:b], g_pad, win, g_sums), win)
         m = mirror_concordance(hp_pad, k_rows, win, floor)
-        ct = min_band_contrast([g_pad, c_pad], list(floors), h_rows, win)
+        ct = min_band_contrast([g_pad, c_pad], list(floors), h_rows, win, [g_sums, None])
         out_m[o0:o1], out_c[o0:o1] = m[o0 - a : o1 - a], ct[o0 - a : o1 - a]
     return out_m, out_c

@@ -150,7 +150,8 @@ class Evidence:
     diagnostics : dict
     cache : dict
         Per-image memo of :func:`shadow_score` (the candidates and the final line often
-        have the same bands).
+        have the same bands), and ``"padded_rows"``: :func:`pad_rows` of ``score`` once
+        the line search has built it.
     """
 
     score: np.ndarray
@@ -302,6 +303,7 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     wide_sum = max_over_rows(pair_sum, reach)
     x = np.arange(w) + 0.5
     cubic = CubicRows(score)
+    ev.cache["padded_rows"] = cubic.padded  # pad_rows(score), for conclude_robust
 
     t_fine = x / w
 
@@ -347,7 +349,7 @@ def conclude_robust(
     allowed = ev.score[np.clip(np.rint(yi).astype(np.intp), 0, h), np.arange(w)] > FORBIDDEN
     use = inside & allowed
     if use.all():  # no column copy needed (the usual case)
-        per_col = interpolated_total(ev.score, yi) / w
+        per_col = interpolated_total(ev.score, yi, ev.cache.get("padded_rows")) / w
     else:
         per_col = interpolated_total(ev.score[:, use], yi[use]) / max(int(use.sum()), 1)
     s, ratio = shadow_score(image, ev.domain, np.where(use, y, np.nan), p, ev.cache)

@@ -45,7 +45,8 @@ def _block_index(yl: np.ndarray, yr: np.ndarray, t_b: np.ndarray, h: int) -> np.
     yl32 = np.asarray(yl, dtype=np.float32)[:, None]
     rows = yl32 + (np.asarray(yr, dtype=np.float32)[:, None] - yl32) * t_b
     rows += 0.5  # floor(y + 1/2) = nearest row boundary (y >= 0 after the clip)
-    np.clip(rows, 0.0, h + 0.25, out=rows)
+    np.maximum(rows, 0.0, out=rows)  # np.clip's values, without its per-call overhead
+    np.minimum(rows, h + 0.25, out=rows)
     idx = rows.astype(np.int32)
     idx *= nb
     idx += np.arange(nb, dtype=np.int32)

@@ -112,7 +112,7 @@ class CubicRows:
         """Band covering segments ``k`` ``(L, W)`` with ``margin`` rows to spare."""
         lo, hi = k.min(axis=0), k.max(axis=0)
         height = min(int((hi - lo).max()) + 2 * self._margin + 1, self._n_rows)
-        self._base = np.clip(lo - self._margin, 0, self._n_rows - height)
+        self._base = np.minimum(np.maximum(lo - self._margin, 0), self._n_rows - height)
         seg = self._base + np.arange(height)[:, None]  # (height, W) segments
         flat = self._padded.ravel()
         p0, p1, p2, p3 = (
@@ -124,6 +124,11 @@ class CubicRows:
         coef[2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
         coef[3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
         self._coef = coef
+
+    @property
+    def padded(self) -> np.ndarray:
+        """``score`` with its first row repeated once above and its last row twice below."""
+        return self._padded
 
     def line_totals(self, yl: np.ndarray, yr: np.ndarray, t: np.ndarray) -> np.ndarray:
         """:meth:`totals` of the lines ``y_j = yl + (yr - yl) t_j`` ``(L,)``, bit for bit.
@@ -199,10 +204,16 @@ def shadow_band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
     finite = np.isfinite(y)
     yf = np.where(finite, y, 0.0)
     r = float(half_rows)
-    first = _first_at_least(yf, -r, np.ceil(yf - r - 0.5).astype(np.int64))
-    # (i + 0.5) - y <= r for i < stop: stop is the first row with (i + 0.5) - y > r
-    stop = _first_at_least(yf, np.nextafter(r, np.inf), np.floor(yf + r - 0.5).astype(np.int64) + 1)
-    mid = _first_at_least(yf, 0.0, np.ceil(yf - 0.5).astype(np.int64))  # first row not above
+    # the three bounds at once (rows: first, stop, mid), each the float64 arithmetic of
+    # its own test: first row with (i + 0.5) - y >= -r; first with (i + 0.5) - y > r
+    # (stop: (i + 0.5) - y <= r below it); first row not above the boundary
+    ends = yf + np.array([[-r], [r], [0.0]])  # y - r, y + r, y (+ 0 changes no value)
+    ends -= 0.5
+    guess = np.ceil(ends)
+    np.floor(ends[1], out=guess[1])
+    guess[1] += 1.0
+    offsets = np.array([[-r], [np.nextafter(r, np.inf)], [0.0]])
+    first, stop, mid = _first_at_least(yf, offsets, guess.astype(np.int64))
     first, stop = np.where(finite, first, 0), np.where(finite, stop, 0)
     return first, np.minimum(mid, stop), np.maximum(mid, first), stop
 
@@ -243,7 +254,7 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
     if not has.any():
         return 0.0, [0.0, 0.0, 0.0]
     # only the rows the bands reach take part: the same pixels as on the whole frame
-    top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
+    top, bottom = min(max(int(first[has].min()), 0), h), min(max(int(stop[has].max()), 0), h)
     if bottom <= top:
         return 0.0, [0.0, 0.0, 0.0]
     rows = np.arange(top, bottom, dtype=np.int32)[:, None]
