@@ -50,6 +50,7 @@ from .robust_lines import (
     _block_centres,
     _block_index,
     compass_search,
+    compass_searches,
     exhaustive_energies,
     exhaustive_lines,
     pick_lines,
@@ -315,11 +316,13 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     yl, yr, _ = exhaustive_lines(h, w, p.block, float(p.coarse_step))
     energy = exhaustive_energies(wide_sum, h, w, p.block, float(p.coarse_step))
     picks = pick_lines(yl, yr, energy, p.n_candidates, 2.0 * p.coarse_step)
-    memo_coarse, memo_fine = {}, {}
+    # the coarse searches side by side (one call of the block energy per round); the fine
+    # ones one after the other (each keeps its band of cubic coefficients)
+    starts = compass_searches(coarse, {}, picks, 0.5 * p.coarse_step, 1.0)
+    memo_fine: dict = {}
     ranked = []
-    for cl, cr in picks:
-        left, right = compass_search(coarse, memo_coarse, cl, cr, 0.5 * p.coarse_step, 1.0)[:2]
-        left, right, e = compass_search(fine, memo_fine, left, right, 1.0, p.fine_step)
+    for cl, cr, _ in starts:
+        left, right, e = compass_search(fine, memo_fine, cl, cr, 1.0, p.fine_step)
         if any(max(abs(left - r[1]), abs(right - r[2])) < 0.5 for r in ranked):
             continue  # converged onto a line already ranked
         y = _line_rows(np.array([left]), np.array([right]), x, w)[0]

@@ -197,3 +197,41 @@ def compass_search(
         if step <= stop:
             return yl, yr, float(e[4])
         step *= 0.5
+
+
+def compass_searches(
+    energy_fn, memo: dict, starts: list[tuple[float, float]], step: float, stop: float
+) -> list[tuple[float, float, float]]:
+    """:func:`compass_search` from each of ``starts``, side by side: ``[(yl, yr, E), ...]``.
+
+    Each search makes the same moves as on its own (a search's moves depend only on the
+    energies of its grids, and a line's energy not on its batch), but the lines that
+    the searches still running lack are evaluated in one call per round.
+    """
+    state = [[float(yl), float(yr), step] for yl, yr in starts]
+    out: list = [None] * len(starts)
+    running = list(range(len(starts)))
+    while running:
+        grids, todo = {}, {}
+        for s in running:
+            yl, yr, st = state[s]
+            grids[s] = pts = [(yl + st * u, yr + st * v) for u, v in _GRID]
+            todo.update((q, None) for q in pts if q not in memo)  # ordered, no repeats
+        if todo:
+            ends = np.array(list(todo)).T
+            memo.update(zip(todo, energy_fn(ends[0], ends[1]).tolist(), strict=True))
+        still = []
+        for s in running:
+            e = np.array([memo[q] for q in grids[s]])
+            i = int(e.argmin())
+            yl, yr, st = state[s]
+            if e[i] < e[4]:
+                state[s][:2] = yl + st * _GRID[i][0], yr + st * _GRID[i][1]
+            elif st <= stop:
+                out[s] = (yl, yr, float(e[4]))
+                continue
+            else:
+                state[s][2] = st * 0.5
+            still.append(s)
+        running = still
+    return out

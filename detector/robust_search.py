@@ -113,16 +113,16 @@ class CubicRows:
         lo, hi = k.min(axis=0), k.max(axis=0)
         height = min(int((hi - lo).max()) + 2 * self._margin + 1, self._n_rows)
         self._base = np.minimum(np.maximum(lo - self._margin, 0), self._n_rows - height)
-        seg = self._base + np.arange(height)[:, None]  # (height, W) segments
-        flat = self._padded.ravel()
-        p0, p1, p2, p3 = (
-            flat[(seg + t) * self._w + self._cols].astype(np.float64) for t in range(4)
-        )
+        # segment base_j + i uses padded rows base_j + i .. base_j + i + 3: one gather of
+        # the height + 3 rows, the four samples are its row-shifted views
+        rows = self._base + np.arange(height + 3)[:, None]
+        band = self._padded.ravel().take(rows * self._w + self._cols).astype(np.float64)
+        p0, p1, p2, p3 = (band[t : t + height] for t in range(4))
         coef = np.empty((4, height, self._w))
         coef[0] = p1
-        coef[1] = 0.5 * (p2 - p0)
-        coef[2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
-        coef[3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
+        np.multiply(0.5, p2 - p0, out=coef[1])
+        np.subtract(p0 - 2.5 * p1 + 2.0 * p2, 0.5 * p3, out=coef[2])
+        np.add(1.5 * (p1 - p2), 0.5 * (p3 - p0), out=coef[3])
         self._coef = coef
 
     @property

@@ -84,6 +84,28 @@ def test_compass_search_equals_pattern_search_on_a_memoised_energy(seed):
     assert batches[0] == batches[1]  # the same lines, in the same batches
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_side_by_side_compass_searches_make_the_moves_of_single_ones(seed):
+    from detector.robust_lines import compass_searches
+
+    rng = np.random.default_rng(seed)
+    table = np.round(rng.normal(size=(80, 80)), 1)
+    calls = []
+
+    def energy(yl, yr):
+        calls.append(yl.size)
+        i, j = (np.clip(np.floor(v * 2.0), 0, 79).astype(int) for v in (yl, yr))
+        return table[i, j] + 0.01 * (yl - 15.0) ** 2 + 0.02 * (yr - 25.0) ** 2
+
+    starts = [(8.0, 8.0), (30.0, 12.0), (8.0, 9.0), (20.0, 36.0)]
+    memo: dict = {}
+    want = [compass_search(energy, memo, *st, 4.0, 1.0) for st in starts]
+    n_single = len(calls)
+    got = compass_searches(energy, {}, starts, 4.0, 1.0)
+    assert got == want
+    assert len(calls) - n_single < n_single  # fewer calls side by side
+
+
 def _mirror_direct(g, k_rows, win, floor):
     """The mirror concordance of ``cues`` computed per window in float64, no prefix sums."""
     h, w = g.shape
