@@ -164,6 +164,21 @@ def pick_lines(
 _GRID = [(u, v) for u in (-1.0, 0.0, 1.0) for v in (-1.0, 0.0, 1.0)]
 
 
+def _evaluate(energy_fn, memo: dict, lines: list[tuple[float, float]]) -> None:
+    """Energies of ``lines`` (one call, in their order) into ``memo``."""
+    yl = np.array([q[0] for q in lines])
+    yr = np.array([q[1] for q in lines])
+    memo.update(zip(lines, energy_fn(yl, yr).tolist(), strict=True))
+
+
+def _first_minimum(e: list[float]) -> int:
+    """``np.argmin(e)``: the first minimum (the first NaN if any)."""
+    i = e.index(min(e))
+    if any(v != v for v in e):  # NaN: min() is unordered there, argmin takes the first NaN
+        i = int(np.argmin(e))
+    return i
+
+
 def compass_search(
     energy_fn, memo: dict, yl: float, yr: float, step: float, stop: float
 ) -> tuple[float, float, float]:
@@ -187,10 +202,9 @@ def compass_search(
         pts = [(yl + step * u, yr + step * v) for u, v in _GRID]
         todo = [q for q in pts if q not in memo]
         if todo:
-            ends = np.array(todo).T
-            memo.update(zip(todo, energy_fn(ends[0], ends[1]).tolist(), strict=True))
-        e = np.array([memo[q] for q in pts])
-        i = int(np.argmin(e))
+            _evaluate(energy_fn, memo, todo)
+        e = [memo[q] for q in pts]
+        i = _first_minimum(e)
         if e[i] < e[4]:
             yl, yr = yl + step * _GRID[i][0], yr + step * _GRID[i][1]
             continue
@@ -218,12 +232,11 @@ def compass_searches(
             grids[s] = pts = [(yl + st * u, yr + st * v) for u, v in _GRID]
             todo.update((q, None) for q in pts if q not in memo)  # ordered, no repeats
         if todo:
-            ends = np.array(list(todo)).T
-            memo.update(zip(todo, energy_fn(ends[0], ends[1]).tolist(), strict=True))
+            _evaluate(energy_fn, memo, list(todo))
         still = []
         for s in running:
-            e = np.array([memo[q] for q in grids[s]])
-            i = int(e.argmin())
+            e = [memo[q] for q in grids[s]]
+            i = _first_minimum(e)
             yl, yr, st = state[s]
             if e[i] < e[4]:
                 state[s][:2] = yl + st * _GRID[i][0], yr + st * _GRID[i][1]
