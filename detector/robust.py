@@ -51,9 +51,7 @@ from .robust_lines import (
     _block_index,
     compass_search,
     compass_searches,
-    exhaustive_energies,
-    exhaustive_lines,
-    pick_lines,
+    exhaustive_picks,
 )
 from .robust_search import CubicRows, block_sums, max_over_rows, shadow_score
 from .sky import sky_bottom, sky_mask
@@ -313,9 +311,9 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
 
     # every line with end rows on the coarse grid; the gathers depend on the frame's size
     # only, so they are built once per size (in passes of lines: small temporaries)
-    yl, yr, _ = exhaustive_lines(h, w, p.block, float(p.coarse_step))
-    energy = exhaustive_energies(wide_sum, h, w, p.block, float(p.coarse_step))
-    picks = pick_lines(yl, yr, energy, p.n_candidates, 2.0 * p.coarse_step)
+    picks = exhaustive_picks(
+        wide_sum, h, w, p.block, float(p.coarse_step), p.n_candidates, 2.0 * p.coarse_step
+    )
     # the coarse searches side by side (one call of the block energy per round); the fine
     # ones one after the other (each keeps its band of cubic coefficients)
     starts = compass_searches(coarse, {}, picks, 0.5 * p.coarse_step, 1.0)

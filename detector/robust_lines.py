@@ -126,10 +126,17 @@ def exhaustive_energies(table: np.ndarray, h: int, w: int, block: int, coarse_st
                 for i in range(0, yl.size, _LINES_PER_PASS)
             ]
         )
-    xy = _exhaustive_map(h, w, block, coarse_step)
+    return _gathered_sums(table, _exhaustive_map(h, w, block, coarse_step))
+
+
+def _gathered_sums(table: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Minus ``sum_b table[row, b]`` per line of the map ``xy`` ``(L, B, 2)``: float64 ``(L,)``.
+
+    Sums in OpenCV's order: the same values as numpy's only where they are exact.
+    """
     table = np.ascontiguousarray(table, dtype=np.float32)
-    out = np.empty((yl.size, 1), dtype=np.float64)
-    for i in range(0, yl.size, _GATHER_LINES):
+    out = np.empty((xy.shape[0], 1), dtype=np.float64)
+    for i in range(0, xy.shape[0], _GATHER_LINES):
         part = cv2.remap(table, xy[i : i + _GATHER_LINES], None, cv2.INTER_NEAREST)
         cv2.reduce(part, 1, cv2.REDUCE_SUM, dst=out[i : i + _GATHER_LINES], dtype=cv2.CV_64F)
     return np.negative(out[:, 0], out=out[:, 0])
@@ -158,6 +165,81 @@ def pick_lines(
         chosen.append((float(yl[i]), float(yr[i])))
         left &= np.maximum(np.abs(yl - yl[i]), np.abs(yr - yr[i])) > min_gap
     return chosen
+
+
+@functools.lru_cache(maxsize=2)
+def _exhaustive_cells(h: int, w: int, block: int, coarse_step: float):
+    """Cells of 3 x 3 neighbouring lines of :func:`exhaustive_lines`: ``(cell, reps)``.
+
+    ``cell`` ``(L,)``: each line's cell; ``reps`` ``(C,)``: the line at each cell's centre
+    (or the nearest one inside at the last, narrower cells), within one grid step
+    (``<= coarse_step`` px) of every line of the cell at both ends.
+    """
+    n = np.unique(np.append(np.arange(0.0, h, coarse_step), float(h))).size
+    i = np.arange(n) // 3  # cell of each end-row index
+    nc = int(i[-1]) + 1
+    cell = (i[:, None] * nc + i[None, :]).ravel()  # lines are (left index) * n + right index
+    centre = np.minimum(3 * np.arange(nc) + 1, n - 1)
+    reps = (centre[:, None] * n + centre[None, :]).ravel()
+    for a in (cell, reps):
+        a.flags.writeable = False
+    return cell, reps
+
+
+def exhaustive_picks(
+    table: np.ndarray, h: int, w: int, block: int, coarse_step: float, k: int, min_gap: float
+) -> list[tuple[float, float]]:
+    """``pick_lines(yl, yr, exhaustive_energies(table, ...), k, min_gap)``, most lines skipped.
+
+    Every line of a cell (:func:`_exhaustive_cells`) lies within ``coarse_step`` px of
+    the cell's centre line at both ends, so in every block within ``coarse_step + 2``
+    rows of it (rounding to the nearest row included): the centre line's sum of the
+    block maxima over that reach bounds the cell's energies from below. With exact sums
+    (:func:`sums_are_exact`; the maxima are entries of ``table``) the bounds are exact,
+    and a line of a cell whose bound exceeds the lowest energy known among the lines
+    left cannot be the greedy choice (nor tie with it): only the cells whose bound does
+    not are evaluated, until none is left. Same choices, same order.
+    """
+    yl, yr, idx = exhaustive_lines(h, w, block, coarse_step)
+    if not sums_are_exact(table, idx.shape[1]):
+        return pick_lines(yl, yr, exhaustive_energies(table, h, w, block, coarse_step), k, min_gap)
+    xy = _exhaustive_map(h, w, block, coarse_step)
+    cell, reps = _exhaustive_cells(h, w, block, coarse_step)
+    reach = 2 * (math.ceil(coarse_step) + 2) + 1
+    bound = _gathered_sums(_row_maxima(table, reach), xy[reps])
+    energy = np.full(yl.size, np.inf)
+    opened = np.zeros(reps.size, dtype=bool)
+    known = np.zeros(yl.size, dtype=bool)  # lines left whose energy is computed
+    left = np.ones(yl.size, dtype=bool)
+    chosen: list[tuple[float, float]] = []
+    while len(chosen) < k and left.any():
+        while True:
+            if known.any():
+                new = ~opened & (bound <= energy[known].min())
+            else:  # nothing known yet: the most promising cell first
+                new = np.zeros_like(opened)
+                if not opened.all():
+                    new[np.argmin(np.where(opened, np.inf, bound))] = True
+            if not new.any():
+                break
+            opened |= new
+            lines = np.flatnonzero(new[cell])
+            energy[lines] = _gathered_sums(table, xy[lines])
+            known[lines] = left[lines]
+        i = int(np.argmin(np.where(known, energy, np.inf)))
+        if not known[i]:  # only +inf energies (not with exact sums): the plain way
+            energies = exhaustive_energies(table, h, w, block, coarse_step)
+            return pick_lines(yl, yr, energies, k, min_gap)
+        chosen.append((float(yl[i]), float(yr[i])))
+        keep = np.maximum(np.abs(yl - yl[i]), np.abs(yr - yr[i])) > min_gap
+        left &= keep
+        known &= keep
+    return chosen
+
+
+def _row_maxima(table: np.ndarray, reach: int) -> np.ndarray:
+    """Maximum over the ``reach`` rows centred on each row (odd), clipped at the ends."""
+    return cv2.dilate(table, np.ones((reach, 1), dtype=np.uint8), borderType=cv2.BORDER_REPLICATE)
 
 
 #: The 3 x 3 grid of :func:`detector.global_line.pattern_search`, in its order.

@@ -227,3 +227,29 @@ def test_log_chromaticity_on_planes_equals_the_transform_on_every_rgb_triple():
         want = _combine(every, offsets, [1.0, 1.0, -2.0])
         got = log_chromaticity(every, offsets, 2.0)
         np.testing.assert_array_equal(got.view(np.int32), want.view(np.int32))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pruned_exhaustive_picks_equal_the_greedy_choice_on_every_line(seed):
+    from detector.robust_lines import (
+        exhaustive_energies,
+        exhaustive_lines,
+        exhaustive_picks,
+        pick_lines,
+    )
+
+    rng = np.random.default_rng(seed)
+    h, w = int(rng.integers(40, 90)), int(rng.integers(64, 300))
+    yl, yr, idx = exhaustive_lines(h, w, 8, 4.0)
+    # few distinct values (many exactly equal sums: the first minimum must be found),
+    # a ridge (a waterline), forbidden rows at the top
+    table = np.round(rng.random((h + 1, idx.shape[1])) * 4.0).astype(np.float32) / 4
+    table[int(rng.integers(10, h)), :] += np.float32(rng.integers(1, 8))
+    table[: int(rng.integers(0, 10))] = -16.0
+    inexact = table.copy()
+    inexact[1, 1] = 1e-30  # the sums are no longer exact: no pruning, numpy's sums
+    for t in (table, inexact):
+        energies = exhaustive_energies(t, h, w, 8, 4.0)
+        for k in (1, 3, 8):
+            want = pick_lines(yl, yr, energies, k, 8.0)
+            assert exhaustive_picks(t, h, w, 8, 4.0, k, 8.0) == want
