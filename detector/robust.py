@@ -205,9 +205,7 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
     score = np.empty((h + 1, w), dtype=np.float32)
     score[:first] = FORBIDDEN
     if pool > 1:  # each pooled column's evidence to all of its columns (nearest neighbour)
-        size = (pool * below.shape[1], below.shape[0])
-        cv2.resize(below, size, dst=score[first:, : size[0]], interpolation=cv2.INTER_NEAREST)
-        score[first:, size[0] :] = score[first:, size[0] - 1 : size[0]]
+        _repeat_columns(below, pool, score[first:])
     else:
         score[first:] = below
     last = int(bottom.max())  # rows first .. last - 1: forbidden above each column's bottom
@@ -220,6 +218,22 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
 
 #: Columns averaged per evidence column (frames at least ``32`` times as wide).
 POOL_COLUMNS = 2
+
+
+def _repeat_columns(a: np.ndarray, pool: int, out: np.ndarray) -> None:
+    """``out[:, j] = a[:, j // pool]``, the columns past ``pool`` times ``a``'s copying the last.
+
+    A nearest-neighbour resize by an integer factor, as an interleave of ``pool`` copies
+    (``cv2.merge``, 4x faster than ``cv2.resize``), written in place when ``out`` is
+    contiguous and exactly as wide.
+    """
+    rows, m = a.shape
+    wide = pool * m
+    view = out.reshape(rows, m, pool) if out.shape[1] == wide and out.flags.c_contiguous else None
+    merged = cv2.merge([a] * pool, dst=view)
+    if view is None or merged.ctypes.data != view.ctypes.data:  # not written in place
+        np.copyto(out[:, :wide], merged.reshape(rows, wide))
+    out[:, wide:] = out[:, wide - 1 : wide]
 
 
 def _pooled(a: np.ndarray, pool: int) -> np.ndarray:

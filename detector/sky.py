@@ -79,16 +79,11 @@ def sky_mask(
     chroma = np.asarray(chroma, dtype=np.float32)
     gray8 = np.clip(np.add(gray, np.float32(0.5)), 0, 255).astype(np.uint8)
     otsu, _ = cv2.threshold(gray8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
-    bright_blue = cv2.bitwise_and(
-        cv2.compare(gray, float(np.float32(otsu)), cv2.CMP_GT),
-        cv2.compare(chroma, float(np.float32(max_chroma)), cv2.CMP_LE),
-    )
     # a component touching the top cannot cross a row without candidates: below the
     # first such row nothing is sky, and the gradient is needed only above it (the blur
-    # reaches 4 rows and the Sobel 1 row below a pixel, so 5 rows more keep it exact)
-    per_row = cv2.reduce(bright_blue, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
-    empty = np.flatnonzero(per_row == 0)
-    stop = int(empty[0]) if empty.size else gray.shape[0]
+    # reaches 4 rows and the Sobel 1 row below a pixel, so 5 rows more keep it exact);
+    # the bright and bluish pixels are found in bands of rows until that row
+    bright_blue, stop = _bright_blue_rows(gray, chroma, float(np.float32(otsu)), max_chroma)
     if stop == 0:
         return np.zeros(gray.shape, dtype=bool)
     smooth = cv2.GaussianBlur(gray[: stop + 5], (0, 0), 1.0)
@@ -105,6 +100,34 @@ def sky_mask(
     if cand[0].any():
         out[:stop] = _top_components(cand, min_area * gray.size)
     return out
+
+
+#: Rows per band of :func:`_bright_blue_rows`.
+_BAND_ROWS = 48
+
+
+def _bright_blue_rows(gray, chroma, threshold: float, max_chroma: float):
+    """``(gray > threshold) & (chroma <= max_chroma)`` (0 / 255) down to the first row
+    without such a pixel, and that row's index (``H`` if none): ``(mask (stop, W), stop)``.
+    """
+    h, w = gray.shape
+    out = np.empty((h, w), dtype=np.uint8)
+    bound = float(np.float32(max_chroma))
+    for r0 in range(0, h, _BAND_ROWS):
+        r1 = min(h, r0 + _BAND_ROWS)
+        band = out[r0:r1]
+        res = cv2.bitwise_and(
+            cv2.compare(gray[r0:r1], threshold, cv2.CMP_GT),
+            cv2.compare(chroma[r0:r1], bound, cv2.CMP_LE),
+            dst=band,
+        )
+        if res.ctypes.data != band.ctypes.data:  # not written in place
+            np.copyto(band, res)
+        empty = np.flatnonzero(cv2.reduce(band, 1, cv2.REDUCE_MAX)[:, 0] == 0)
+        if empty.size:
+            stop = r0 + int(empty[0])
+            return out[:stop], stop
+    return out, h
 
 
 def _top_components(cand: np.ndarray, min_pixels: float) -> np.ndarray:
