@@ -82,7 +82,7 @@ def sky_mask(
     # a component touching the top cannot cross a row without candidates: below the
     # first such row nothing is sky, and the gradient is needed only above it (the blur
     # reaches 4 rows and the Sobel 1 row below a pixel, so 5 rows more keep it exact);
-    # the bright and bluish pixels are found in bands of rows until that row
+    # the bright and bluish pixels are found in bands of rows down to that row
     bright_blue, stop = _bright_blue_rows(gray, chroma, float(np.float32(otsu)), max_chroma)
     if stop == 0:
         return np.zeros(gray.shape, dtype=bool)
@@ -102,8 +102,8 @@ def sky_mask(
     return out
 
 
-#: Rows per band of :func:`_bright_blue_rows`.
-_BAND_ROWS = 48
+#: Rows of the first band of :func:`_bright_blue_rows` (then twice as many each time).
+_BAND_ROWS = 64
 
 
 def _bright_blue_rows(gray, chroma, threshold: float, max_chroma: float):
@@ -113,20 +113,20 @@ def _bright_blue_rows(gray, chroma, threshold: float, max_chroma: float):
     h, w = gray.shape
     out = np.empty((h, w), dtype=np.uint8)
     bound = float(np.float32(max_chroma))
-    for r0 in range(0, h, _BAND_ROWS):
-        r1 = min(h, r0 + _BAND_ROWS)
-        band = out[r0:r1]
-        res = cv2.bitwise_and(
+    r0, rows = 0, _BAND_ROWS
+    while r0 < h:  # bands of doubling height: few rows past the stop, few calls
+        r1 = min(h, r0 + rows)
+        band = cv2.bitwise_and(
             cv2.compare(gray[r0:r1], threshold, cv2.CMP_GT),
             cv2.compare(chroma[r0:r1], bound, cv2.CMP_LE),
-            dst=band,
         )
-        if res.ctypes.data != band.ctypes.data:  # not written in place
-            np.copyto(band, res)
-        empty = np.flatnonzero(cv2.reduce(band, 1, cv2.REDUCE_MAX)[:, 0] == 0)
+        out[r0:r1] = band  # (faster than OpenCV writing into the view)
+        per_row = cv2.reduce(band, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]  # (MAX: slow)
+        empty = np.flatnonzero(per_row == 0)
         if empty.size:
             stop = r0 + int(empty[0])
             return out[:stop], stop
+        r0, rows = r1, 2 * rows
     return out, h
 
 
