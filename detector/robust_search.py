@@ -257,15 +257,7 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
     top, bottom = min(max(int(first[has].min()), 0), h), min(max(int(stop[has].max()), 0), h)
     if bottom <= top:
         return 0.0, [0.0, 0.0, 0.0]
-    rows = np.arange(top, bottom, dtype=np.int32)[:, None]
-    dom = domain[top:bottom]
-    crop = image[top:bottom]
-    means, counts = [], []
-    for lo, hi in ((first, up_stop), (down_first, stop)):
-        mask = ((rows >= lo) & (rows < hi) & dom).view(np.uint8)
-        n = cv2.countNonZero(mask)
-        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
-        counts.append(n)
+    means, counts = _band_means(image, domain, (first, up_stop, down_first, stop), top, bottom)
     (mean_u, mean_d), (n_u, n_d) = means, counts
     if min(n_u, n_d) == 0:
         return 0.0, [0.0, 0.0, 0.0]
@@ -275,3 +267,40 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
     lo = np.log2(max(p.eps1, 1e-12) / ratio)
     dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
     return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]
+
+
+def _band_means(image, domain, bounds, top: int, bottom: int):
+    """RGB means (``cv2.mean``) and pixel counts of the two bands: ``([up, down], [n_u, n_d])``.
+
+    The bands hold at most ``2 shadow_rows + 1`` rows per column, far fewer than the
+    rows ``top .. bottom - 1`` they span on a steep line; there each column's rows from
+    its band's first row on are gathered (``cv2.remap``) into a short sheared crop, and
+    the masks are built on it. The pixels are the same, and ``cv2.mean`` of uint8 pixels is
+    their exact integer sum times ``1 / n`` (whatever their order): the same means.
+    """
+    first, up_stop, down_first, stop = bounds
+    h, w = domain.shape
+    lo = np.clip(first, 0, h)
+    height = int((np.maximum(np.clip(stop, 0, h), lo) - lo).max())
+    # (the gather costs about as much as masks over 3 times the rows: only steep lines)
+    if 3 * height < bottom - top and max(h, w) < 32767:
+        shift = np.arange(height, dtype=np.int32)[:, None]
+        columns = np.broadcast_to(np.arange(w, dtype=np.int16), (height, w))
+        rows = np.minimum(lo + shift, h - 1).astype(np.int16)  # rows past a band: masked out
+        xy = cv2.merge([np.ascontiguousarray(columns), rows])
+        crop = cv2.remap(image, xy, None, cv2.INTER_NEAREST)
+        dom = cv2.remap(domain.view(np.uint8), xy, None, cv2.INTER_NEAREST).view(bool)
+        rows = shift
+        bands = ((np.zeros_like(lo), np.clip(up_stop, 0, h) - lo),)
+        bands += ((np.clip(down_first, 0, h) - lo, np.clip(stop, 0, h) - lo),)
+    else:  # the rows the bands reach: the same pixels as on the whole frame
+        rows = np.arange(top, bottom, dtype=np.int32)[:, None]
+        dom, crop = domain[top:bottom], image[top:bottom]
+        bands = ((first, up_stop), (down_first, stop))
+    means, counts = [], []
+    for a, b in bands:
+        mask = ((rows >= a) & (rows < b) & dom).view(np.uint8)
+        n = cv2.countNonZero(mask)
+        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
+        counts.append(n)
+    return means, counts
