@@ -192,8 +192,8 @@ def exhaustive_picks(
     """``pick_lines(yl, yr, exhaustive_energies(table, ...), k, min_gap)``, most lines skipped.
 
     Every line of a cell (:func:`_exhaustive_cells`) lies within ``coarse_step`` px of
-    the cell's centre line at both ends, so in every block within ``coarse_step + 2``
-    rows of it (rounding to the nearest row included): the centre line's sum of the
+    the cell's centre line at both ends, so in every block within ``ceil(coarse_step) + 1``
+    rows of it (the rounding to the nearest row included): the centre line's sum of the
     block maxima over that reach bounds the cell's energies from below. With exact sums
     (:func:`sums_are_exact`; the maxima are entries of ``table``) the bounds are exact,
     and a line of a cell whose bound exceeds the lowest energy known among the lines
@@ -205,7 +205,8 @@ def exhaustive_picks(
         return pick_lines(yl, yr, exhaustive_energies(table, h, w, block, coarse_step), k, min_gap)
     xy = _exhaustive_map(h, w, block, coarse_step)
     cell, reps = _exhaustive_cells(h, w, block, coarse_step)
-    reach = 2 * (math.ceil(coarse_step) + 2) + 1
+    # |row difference| <= floor(coarse_step + float32 error) + 1 (the nearest row) <= this
+    reach = 2 * (math.ceil(coarse_step) + 1) + 1
     bound = _gathered_sums(_row_maxima(table, reach), xy[reps])
     energy = np.full(yl.size, np.inf)
     opened = np.zeros(reps.size, dtype=bool)

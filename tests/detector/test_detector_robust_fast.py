@@ -253,3 +253,13 @@ def test_pruned_exhaustive_picks_equal_the_greedy_choice_on_every_line(seed):
         for k in (1, 3, 8):
             want = pick_lines(yl, yr, energies, k, 8.0)
             assert exhaustive_picks(t, h, w, 8, 4.0, k, 8.0) == want
+
+
+@pytest.mark.parametrize(("h", "w", "step"), [(288, 704, 4.0), (301, 700, 4.5), (97, 1000, 3.0)])
+def test_a_cell_of_lines_stays_within_the_bound_rows_of_its_centre(h, w, step):
+    from detector.robust_lines import _exhaustive_cells, exhaustive_lines
+
+    yl, yr, idx = exhaustive_lines(h, w, 8, step)
+    cell, reps = _exhaustive_cells(h, w, 8, step)
+    rows = idx // idx.shape[1]
+    assert np.abs(rows - rows[reps[cell]]).max() <= np.ceil(step) + 1
