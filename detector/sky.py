@@ -77,7 +77,11 @@ def sky_mask(
     chroma = log_chromaticity(image) if chroma is None else chroma
     gray = np.asarray(gray, dtype=np.float32)
     chroma = np.asarray(chroma, dtype=np.float32)
-    gray8 = np.clip(np.add(gray, np.float32(0.5)), 0, 255).astype(np.uint8)
+    gray8 = np.add(gray, np.float32(0.5))
+    low, high = cv2.minMaxLoc(gray)[:2]
+    if not (low >= -0.5 and high <= 255.25):  # else the clip to 0..255 changes no byte
+        np.clip(gray8, 0, 255, out=gray8)
+    gray8 = gray8.astype(np.uint8)
     otsu, _ = cv2.threshold(gray8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
     # a component touching the top cannot cross a row without candidates: below the
     # first such row nothing is sky, and the gradient is needed only above it (the blur
