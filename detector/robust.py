@@ -210,8 +210,9 @@ def evidence_map(image: np.ndarray, p: RobustParams) -> Evidence:
         score[first:] = below
     last = int(bottom.max())  # rows first .. last - 1: forbidden above each column's bottom
     if last > first:
-        rows = np.arange(first, last, dtype=np.intp)[:, None]
-        np.copyto(score[first:last], np.float32(FORBIDDEN), where=rows < bottom[None, :])
+        rows = np.arange(first, last, dtype=np.int32)[:, None]  # (int32: a faster compare)
+        above = rows < bottom.astype(np.int32)[None, :]
+        np.putmask(score[first:last], above, np.float32(FORBIDDEN))
     diags = {"gray": gray, "sky": sky, "mirror": mirror, "contrast": contrast, "evidence": score}
     return Evidence(score, sky, ~sky, diags)
 

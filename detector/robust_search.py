@@ -163,7 +163,7 @@ class CubicRows:
         k = yc.astype(np.intp)  # segment: floor(yc) <= H, yc >= 0
         u = yc - k
         i = k - self._base
-        if i.min() < 0 or i.max() >= self._coef.shape[1]:
+        if i.view(np.uint64).max() >= self._coef.shape[1]:  # some i < 0 or past the band
             self._build(k)
             i = k - self._base
         i *= self._w
@@ -175,7 +175,7 @@ class CubicRows:
         c3 += c1
         c3 *= u
         c3 += c0
-        return c3.sum(axis=-1)
+        return np.add.reduce(c3, axis=-1)
 
 
 def _first_at_least(y: np.ndarray, offset: float, guess: np.ndarray) -> np.ndarray:
