@@ -277,35 +277,52 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
 def _band_means(image, domain, bounds, top: int, bottom: int):
     """RGB means (``cv2.mean``) and pixel counts of the two bands: ``([up, down], [n_u, n_d])``.
 
-    The bands hold at most ``2 shadow_rows + 1`` rows per column, far fewer than the
-    rows ``top .. bottom - 1`` they span on a steep line; there each column's rows from
-    its band's first row on are gathered (``cv2.remap``) into a short sheared crop, and
-    the masks are built on it. The pixels are the same, and ``cv2.mean`` of uint8 pixels is
-    their exact integer sum times ``1 / n`` (whatever their order): the same means.
+    ``cv2.mean`` of uint8 pixels is their exact integer sum times ``1 / n``, so the means
+    are formed that way from ``cv2.sumElems`` of the masked crop (3x faster), with the
+    masks compared in int16 (the bounds clipped to ``[-1, H + 1]``, which changes no
+    test on the rows ``0 .. H - 1``; 3.5x faster than in int32). The bands hold at most
+    ``2 shadow_rows + 1`` rows per column, far fewer than the rows ``top .. bottom - 1``
+    they span on a steep line; there each column's rows from its band's first row on
+    are gathered (``cv2.remap``) into a short sheared crop first. The pixels are the
+    same (their order does not change an exact sum): the same means.
     """
-    first, up_stop, down_first, stop = bounds
     h, w = domain.shape
-    lo = np.clip(first, 0, h)
-    height = int((np.maximum(np.clip(stop, 0, h), lo) - lo).max())
-    # (the gather costs about as much as masks over 3 times the rows: only steep lines)
-    if 3 * height < bottom - top and max(h, w) < 32767:
-        shift = np.arange(height, dtype=np.int32)[:, None]
+    small = max(h, w) < 32000
+    kind = np.int16 if small else np.int32
+    limited = np.stack(bounds)
+    np.maximum(limited, -1, out=limited)
+    np.minimum(limited, h + 1, out=limited)
+    first, up_stop, down_first, stop = limited.astype(kind)
+    inside = np.minimum(np.maximum(limited, 0), h).astype(kind)  # the bounds on the frame
+    lo = inside[0]
+    height = int((np.maximum(inside[3], lo) - lo).max())
+    if height == 0:  # no band reaches into the frame
+        return [np.zeros(3), np.zeros(3)], [0, 0]
+    if _SHEAR * height < bottom - top and small:  # a steep line: the sheared crop
+        shift = np.arange(height, dtype=np.int16)[:, None]
         columns = np.broadcast_to(np.arange(w, dtype=np.int16), (height, w))
         rows = np.minimum(lo + shift, h - 1).astype(np.int16)  # rows past a band: masked out
         xy = cv2.merge([np.ascontiguousarray(columns), rows])
         crop = cv2.remap(image, xy, None, cv2.INTER_NEAREST)
         dom = cv2.remap(domain.view(np.uint8), xy, None, cv2.INTER_NEAREST).view(bool)
         rows = shift
-        bands = ((np.zeros_like(lo), np.clip(up_stop, 0, h) - lo),)
-        bands += ((np.clip(down_first, 0, h) - lo, np.clip(stop, 0, h) - lo),)
+        bands = ((np.zeros_like(lo), inside[1] - lo), (inside[2] - lo, inside[3] - lo))
     else:  # the rows the bands reach: the same pixels as on the whole frame
-        rows = np.arange(top, bottom, dtype=np.int32)[:, None]
+        rows = np.arange(top, bottom, dtype=kind)[:, None]
         dom, crop = domain[top:bottom], image[top:bottom]
         bands = ((first, up_stop), (down_first, stop))
     means, counts = [], []
     for a, b in bands:
         mask = ((rows >= a) & (rows < b) & dom).view(np.uint8)
         n = cv2.countNonZero(mask)
-        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
+        if n:
+            total = cv2.sumElems(cv2.copyTo(crop, mask, np.zeros_like(crop)))[:3]
+            means.append(np.array(total) * (1.0 / n))
+        else:
+            means.append(np.zeros(3))
         counts.append(n)
     return means, counts
+
+
+#: The sheared crop of :func:`_band_means` when the bands span over this many times their rows.
+_SHEAR = 6
