@@ -1,12 +1,14 @@
 """Fast building blocks of ``line-robust``'s line search (:func:`detector.robust.search_line`).
 
 * :func:`block_sums`: the evidence summed over blocks of columns, and over pairs of
-  blocks, as sums of strided column slices (``np.add.reduceat`` costs ~4x more).
+  blocks, the columns added in order on the transposed score (``np.add.reduceat``
+  costs ~8x more).
 * :func:`max_over_rows`: the running maximum over ``reach`` rows (``cv2.dilate``; the
   same values as ``scipy.ndimage.maximum_filter1d`` in its default ``reflect`` mode,
   whose reflected rows never raise a maximum, without importing scipy).
 * :func:`shadow_score`: the soft eq. (6) score of ``line-robust`` on bands given as
-  per-column row ranges (:func:`shadow_band_rows`), memoised per image.
+  per-column row ranges (:func:`shadow_band_rows`), memoised per image; the band means
+  are exact integer sums over the pixel count, as ``cv2.mean`` forms them.
 * :class:`CubicRows`: :func:`detector.robust.interpolated_total` for many lines, with the
   Catmull-Rom coefficients of each pair of rows computed once, in a band of rows that
   follows the lines asked for, instead of once per line and column; the cubic is then
