@@ -195,11 +195,7 @@ def sky_bottom(sky: np.ndarray) -> np.ndarray:
     rows = np.flatnonzero(sky.any(axis=1))
     if rows.size == 0:
         return np.zeros(sky.shape[1], dtype=np.intp)
-    top = np.ascontiguousarray(sky[: rows[-1] + 1]).view(np.uint8)  # down to the lowest sky
+    top = sky[: rows[-1] + 1]  # the rows down to the lowest sky pixel: the same answer
     h = top.shape[0]
-    # each column as a row, read from the bottom up (OpenCV's flip and transpose: numpy's
-    # argmax down the columns of the reversed mask copies it the slow way)
-    up = cv2.transpose(cv2.flip(top, 0))
-    first = np.argmax(up, axis=1)  # the first sky pixel from the bottom (0 if none)
-    has = up[np.arange(up.shape[0]), first] != 0
-    return np.where(has, h - first, 0).astype(np.intp)
+    has = top.any(axis=0)
+    return np.where(has, h - np.argmax(top[::-1], axis=0), 0).astype(np.intp)
