@@ -1,8 +1,7 @@
 """Fast building blocks of ``line-robust``'s line search (:func:`detector.robust.search_line`).
 
 * :func:`block_sums`: the evidence summed over blocks of columns, and over pairs of
-  blocks, the columns added in order on the transposed score (``np.add.reduceat``
-  costs ~8x more).
+  blocks, as sums of strided column slices (``np.add.reduceat`` costs ~4x more).
 * :func:`max_over_rows`: the running maximum over ``reach`` rows (``cv2.dilate``; the
   same values as ``scipy.ndimage.maximum_filter1d`` in its default ``reflect`` mode,
   whose reflected rows never raise a maximum, without importing scipy).
@@ -49,16 +48,11 @@ def block_sums(score: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
     full = w // block
     nb = full + (w % block > 0)
     out = np.empty((n_rows, nb), dtype=np.float32)
-    if full and block > 1:
-        # the columns as rows (one transpose), added in order as whole strided row sets
-        # (OpenCV), transposed back: 2x faster than numpy's strided column adds
-        rows = cv2.transpose(np.ascontiguousarray(score, dtype=np.float32))
-        acc = cv2.add(rows[0 : full * block : block], rows[1 : full * block : block])
-        for t in range(2, block):
-            cv2.add(acc, rows[t : full * block : block], dst=acc)
-        out[:, :full] = cv2.transpose(acc)
-    elif full:
-        out[:, :full] = score[:, :full]
+    if full:
+        cols = score[:, : full * block].reshape(n_rows, full, block)
+        np.copyto(out[:, :full], cols[..., 0])
+        for t in range(1, block):
+            out[:, :full] += cols[..., t]
     if nb > full:
         out[:, full] = score[:, full * block :].sum(axis=1)
     half = nb // 2
