@@ -6,7 +6,8 @@
   same values as ``scipy.ndimage.maximum_filter1d`` in its default ``reflect`` mode,
   whose reflected rows never raise a maximum, without importing scipy).
 * :func:`shadow_score`: the soft eq. (6) score of ``line-robust`` on bands given as
-  per-column row ranges (:func:`shadow_band_rows`), memoised per image.
+  per-column row ranges (:func:`shadow_band_rows`), memoised per image; the band means
+  are exact integer sums over the pixel count, as ``cv2.mean`` forms them.
 * :class:`CubicRows`: :func:`detector.robust.interpolated_total` for many lines, with the
   Catmull-Rom coefficients of each pair of rows computed once, in a band of rows that
   follows the lines asked for, instead of once per line and column; the cubic is then
@@ -112,29 +113,53 @@ class CubicRows:
         """Band covering segments ``k`` ``(L, W)`` with ``margin`` rows to spare."""
         lo, hi = k.min(axis=0), k.max(axis=0)
         height = min(int((hi - lo).max()) + 2 * self._margin + 1, self._n_rows)
-        self._base = np.clip(lo - self._margin, 0, self._n_rows - height)
-        seg = self._base + np.arange(height)[:, None]  # (height, W) segments
-        flat = self._padded.ravel()
-        p0, p1, p2, p3 = (
-            flat[(seg + t) * self._w + self._cols].astype(np.float64) for t in range(4)
-        )
+        self._base = np.minimum(np.maximum(lo - self._margin, 0), self._n_rows - height)
+        # segment base_j + i uses padded rows base_j + i .. base_j + i + 3: one gather of
+        # the height + 3 rows, the four samples are its row-shifted views
+        rows = self._base + np.arange(height + 3)[:, None]
+        band = self._padded.ravel().take(rows * self._w + self._cols).astype(np.float64)
+        p0, p1, p2, p3 = (band[t : t + height] for t in range(4))
         coef = np.empty((4, height, self._w))
         coef[0] = p1
-        coef[1] = 0.5 * (p2 - p0)
-        coef[2] = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3
-        coef[3] = 1.5 * (p1 - p2) + 0.5 * (p3 - p0)
+        np.multiply(0.5, p2 - p0, out=coef[1])
+        np.subtract(p0 - 2.5 * p1 + 2.0 * p2, 0.5 * p3, out=coef[2])
+        np.add(1.5 * (p1 - p2), 0.5 * (p3 - p0), out=coef[3])
         self._coef = coef
+
+    @property
+    def padded(self) -> np.ndarray:
+        """``score`` with its first row repeated once above and its last row twice below."""
+        return self._padded
+
+    def line_totals(self, yl: np.ndarray, yr: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`totals` of the lines ``y_j = yl + (yr - yl) t_j`` ``(L,)``, bit for bit.
+
+        ``t`` ``(W,)`` is ``(j + 1/2) / W`` (the rows of :func:`detector.robust._line_rows`).
+        A line's rows are monotone in ``j`` (each rounding is), so its first and last
+        columns bound them: the clip is skipped when those lie inside ``[0, H]``, where it
+        changes nothing.
+        """
+        yl = np.asarray(yl, dtype=np.float64)[:, None]
+        y = np.asarray(yr, dtype=np.float64)[:, None] - yl
+        y = y * t
+        y += yl
+        ends = y[:, :: y.shape[1] - 1] if y.shape[1] > 1 else y
+        if ends.min() < 0.0 or ends.max() > self._n_rows - 1.0:
+            return self.totals(y)
+        return self._totals_inside(y)
 
     def totals(self, y: np.ndarray) -> np.ndarray:
         """Summed interpolated evidence ``(L,)`` of boundaries ``y`` ``(L, W)`` (clipped)."""
         if y.ndim != 2 or y.shape[1] != self._w:
             raise ValueError(f"need boundaries (L, {self._w}), got {y.shape}")
-        yc = np.minimum(np.maximum(y, 0.0), self._n_rows - 1.0)
-        k = yc.astype(np.intp)  # segment: floor(yc), yc >= 0
-        np.minimum(k, self._n_rows - 1, out=k)
+        return self._totals_inside(np.minimum(np.maximum(y, 0.0), self._n_rows - 1.0))
+
+    def _totals_inside(self, yc: np.ndarray) -> np.ndarray:
+        """:meth:`totals` of boundaries already inside ``[0, H]``."""
+        k = yc.astype(np.intp)  # segment: floor(yc) <= H, yc >= 0
         u = yc - k
         i = k - self._base
-        if i.min() < 0 or i.max() >= self._coef.shape[1]:
+        if i.view(np.uint64).max() >= self._coef.shape[1]:  # some i < 0 or past the band
             self._build(k)
             i = k - self._base
         i *= self._w
@@ -146,7 +171,7 @@ class CubicRows:
         c3 += c1
         c3 *= u
         c3 += c0
-        return c3.sum(axis=-1)
+        return np.add.reduce(c3, axis=-1)
 
 
 def _first_at_least(y: np.ndarray, offset: float, guess: np.ndarray) -> np.ndarray:
@@ -180,10 +205,16 @@ def shadow_band_rows(y: np.ndarray, half_rows: float) -> tuple[np.ndarray, ...]:
     finite = np.isfinite(y)
     yf = np.where(finite, y, 0.0)
     r = float(half_rows)
-    first = _first_at_least(yf, -r, np.ceil(yf - r - 0.5).astype(np.int64))
-    # (i + 0.5) - y <= r for i < stop: stop is the first row with (i + 0.5) - y > r
-    stop = _first_at_least(yf, np.nextafter(r, np.inf), np.floor(yf + r - 0.5).astype(np.int64) + 1)
-    mid = _first_at_least(yf, 0.0, np.ceil(yf - 0.5).astype(np.int64))  # first row not above
+    # the three bounds at once (rows: first, stop, mid), each the float64 arithmetic of
+    # its own test: first row with (i + 0.5) - y >= -r; first with (i + 0.5) - y > r
+    # (stop: (i + 0.5) - y <= r below it); first row not above the boundary
+    ends = yf + np.array([[-r], [r], [0.0]])  # y - r, y + r, y (+ 0 changes no value)
+    ends -= 0.5
+    guess = np.ceil(ends)
+    np.floor(ends[1], out=guess[1])
+    guess[1] += 1.0
+    offsets = np.array([[-r], [np.nextafter(r, np.inf)], [0.0]])
+    first, stop, mid = _first_at_least(yf, offsets, guess.astype(np.int64))
     first, stop = np.where(finite, first, 0), np.where(finite, stop, 0)
     return first, np.minimum(mid, stop), np.maximum(mid, first), stop
 
@@ -224,18 +255,10 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
     if not has.any():
         return 0.0, [0.0, 0.0, 0.0]
     # only the rows the bands reach take part: the same pixels as on the whole frame
-    top, bottom = int(np.clip(first[has].min(), 0, h)), int(np.clip(stop[has].max(), 0, h))
+    top, bottom = min(max(int(first[has].min()), 0), h), min(max(int(stop[has].max()), 0), h)
     if bottom <= top:
         return 0.0, [0.0, 0.0, 0.0]
-    rows = np.arange(top, bottom, dtype=np.int32)[:, None]
-    dom = domain[top:bottom]
-    crop = image[top:bottom]
-    means, counts = [], []
-    for lo, hi in ((first, up_stop), (down_first, stop)):
-        mask = ((rows >= lo) & (rows < hi) & dom).view(np.uint8)
-        n = cv2.countNonZero(mask)
-        means.append(np.array(cv2.mean(crop, mask)[:3]) if n else np.zeros(3))
-        counts.append(n)
+    means, counts = _band_means(image, domain, (first, up_stop, down_first, stop), top, bottom)
     (mean_u, mean_d), (n_u, n_d) = means, counts
     if min(n_u, n_d) == 0:
         return 0.0, [0.0, 0.0, 0.0]
@@ -245,3 +268,57 @@ def _shadow_from_bands(image, domain, bounds, p: RobustParams) -> tuple[float, l
     lo = np.log2(max(p.eps1, 1e-12) / ratio)
     dist = np.maximum(np.maximum(lo, np.log2(ratio / p.eps2)), 0.0)
     return float(2.0 ** -dist.max()), [round(float(r), 4) for r in ratio]
+
+
+def _band_means(image, domain, bounds, top: int, bottom: int):
+    """RGB means (``cv2.mean``) and pixel counts of the two bands: ``([up, down], [n_u, n_d])``.
+
+    ``cv2.mean`` of uint8 pixels is their exact integer sum times ``1 / n``, so the means
+    are formed that way from ``cv2.sumElems`` of the masked crop (3x faster), with the
+    masks compared in int16 (the bounds clipped to ``[-1, H + 1]``, which changes no
+    test on the rows ``0 .. H - 1``; 3.5x faster than in int32). The bands hold at most
+    ``2 shadow_rows + 1`` rows per column, far fewer than the rows ``top .. bottom - 1``
+    they span on a steep line; there each column's rows from its band's first row on
+    are gathered (``cv2.remap``) into a short sheared crop first. The pixels are the
+    same (their order does not change an exact sum): the same means.
+    """
+    h, w = domain.shape
+    small = max(h, w) < 32000
+    kind = np.int16 if small else np.int32
+    limited = np.stack(bounds)
+    np.maximum(limited, -1, out=limited)
+    np.minimum(limited, h + 1, out=limited)
+    first, up_stop, down_first, stop = limited.astype(kind)
+    inside = np.minimum(np.maximum(limited, 0), h).astype(kind)  # the bounds on the frame
+    lo = inside[0]
+    height = int((np.maximum(inside[3], lo) - lo).max())
+    if height == 0:  # no band reaches into the frame
+        return [np.zeros(3), np.zeros(3)], [0, 0]
+    if _SHEAR * height < bottom - top and small:  # a steep line: the sheared crop
+        shift = np.arange(height, dtype=np.int16)[:, None]
+        columns = np.broadcast_to(np.arange(w, dtype=np.int16), (height, w))
+        rows = np.minimum(lo + shift, h - 1).astype(np.int16)  # rows past a band: masked out
+        xy = cv2.merge([np.ascontiguousarray(columns), rows])
+        crop = cv2.remap(image, xy, None, cv2.INTER_NEAREST)
+        dom = cv2.remap(domain.view(np.uint8), xy, None, cv2.INTER_NEAREST).view(bool)
+        rows = shift
+        bands = ((np.zeros_like(lo), inside[1] - lo), (inside[2] - lo, inside[3] - lo))
+    else:  # the rows the bands reach: the same pixels as on the whole frame
+        rows = np.arange(top, bottom, dtype=kind)[:, None]
+        dom, crop = domain[top:bottom], image[top:bottom]
+        bands = ((first, up_stop), (down_first, stop))
+    means, counts = [], []
+    for a, b in bands:
+        mask = ((rows >= a) & (rows < b) & dom).view(np.uint8)
+        n = cv2.countNonZero(mask)
+        if n:
+            total = cv2.sumElems(cv2.copyTo(crop, mask, np.zeros_like(crop)))[:3]
+            means.append(np.array(total) * (1.0 / n))
+        else:
+            means.append(np.zeros(3))
+        counts.append(n)
+    return means, counts
+
+
+#: The sheared crop of :func:`_band_means` when the bands span over this many times their rows.
+_SHEAR = 6

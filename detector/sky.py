@@ -77,18 +77,17 @@ def sky_mask(
     chroma = log_chromaticity(image) if chroma is None else chroma
     gray = np.asarray(gray, dtype=np.float32)
     chroma = np.asarray(chroma, dtype=np.float32)
-    gray8 = np.clip(np.add(gray, np.float32(0.5)), 0, 255).astype(np.uint8)
+    gray8 = np.add(gray, np.float32(0.5))
+    low, high = cv2.minMaxLoc(gray)[:2]
+    if not (low >= -0.5 and high <= 255.25):  # else the clip to 0..255 changes no byte
+        np.clip(gray8, 0, 255, out=gray8)
+    gray8 = gray8.astype(np.uint8)
     otsu, _ = cv2.threshold(gray8, 0, 255, cv2.THRESH_BINARY | cv2.THRESH_OTSU)
-    bright_blue = cv2.bitwise_and(
-        cv2.compare(gray, float(np.float32(otsu)), cv2.CMP_GT),
-        cv2.compare(chroma, float(np.float32(max_chroma)), cv2.CMP_LE),
-    )
     # a component touching the top cannot cross a row without candidates: below the
     # first such row nothing is sky, and the gradient is needed only above it (the blur
-    # reaches 4 rows and the Sobel 1 row below a pixel, so 5 rows more keep it exact)
-    per_row = cv2.reduce(bright_blue, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]
-    empty = np.flatnonzero(per_row == 0)
-    stop = int(empty[0]) if empty.size else gray.shape[0]
+    # reaches 4 rows and the Sobel 1 row below a pixel, so 5 rows more keep it exact);
+    # the bright and bluish pixels are found in bands of rows down to that row
+    bright_blue, stop = _bright_blue_rows(gray, chroma, float(np.float32(otsu)), max_chroma)
     if stop == 0:
         return np.zeros(gray.shape, dtype=bool)
     smooth = cv2.GaussianBlur(gray[: stop + 5], (0, 0), 1.0)
@@ -98,12 +97,41 @@ def sky_mask(
     # division (x / 8 is exact in float32, so both tests are the same); the bounds are
     # float32, as numpy compares a float32 plane with a Python float
     grad_ok = cv2.compare(cv2.magnitude(gx, gy), 8.0 * float(np.float32(max_gradient)), cv2.CMP_LE)
-    cand = np.zeros(gray.shape, dtype=np.uint8)
-    np.bitwise_and(cv2.bitwise_and(bright_blue[:stop], grad_ok), 1, out=cand[:stop])
-    cand = cand.view(bool)  # 0 / 255 -> 0 / 1
-    if not cand[0].any():
-        return np.zeros(cand.shape, dtype=bool)
-    return _top_components(cand, min_area * cand.size)
+    # 0 / 255 -> 0 / 1; the rows from `stop` on hold no candidate, so the components (and
+    # their areas) are those of the rows above
+    cand = np.bitwise_and(cv2.bitwise_and(bright_blue[:stop], grad_ok), 1).view(bool)
+    out = np.zeros(gray.shape, dtype=bool)
+    if cand[0].any():
+        out[:stop] = _top_components(cand, min_area * gray.size)
+    return out
+
+
+#: Rows of the first band of :func:`_bright_blue_rows` (then twice as many each time).
+_BAND_ROWS = 64
+
+
+def _bright_blue_rows(gray, chroma, threshold: float, max_chroma: float):
+    """``(gray > threshold) & (chroma <= max_chroma)`` (0 / 255) down to the first row
+    without such a pixel, and that row's index (``H`` if none): ``(mask (stop, W), stop)``.
+    """
+    h, w = gray.shape
+    out = np.empty((h, w), dtype=np.uint8)
+    bound = float(np.float32(max_chroma))
+    r0, rows = 0, _BAND_ROWS
+    while r0 < h:  # bands of doubling height: few rows past the stop, few calls
+        r1 = min(h, r0 + rows)
+        band = cv2.bitwise_and(
+            cv2.compare(gray[r0:r1], threshold, cv2.CMP_GT),
+            cv2.compare(chroma[r0:r1], bound, cv2.CMP_LE),
+        )
+        out[r0:r1] = band  # (faster than OpenCV writing into the view)
+        per_row = cv2.reduce(band, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S)[:, 0]  # (MAX: slow)
+        empty = np.flatnonzero(per_row == 0)
+        if empty.size:
+            stop = r0 + int(empty[0])
+            return out[:stop], stop
+        r0, rows = r1, 2 * rows
+    return out, h
 
 
 def _top_components(cand: np.ndarray, min_pixels: float) -> np.ndarray:
