@@ -71,12 +71,11 @@ from .mirror import (
     mirror_line,
     mirror_ncc,
     mirror_ncc_on,
-    parabola_peak,
     refine_on_mirror,
     strongest_line,
 )
 from .water_model import pixel_features, water_log_ratio
-from .water_refine import band_evidence, refine_on_water_model
+from .water_refine import band_evidence, refine_on_contrast, refine_on_water_model, running_median
 
 MIN_MIRROR_ROWS = 8  # an NCC over fewer rows per side agrees by chance on small frames
 MIN_SEED_PIXELS = 256  # ~4 samples per parameter of a 3-component, 5-D mixture (63)
@@ -219,61 +218,6 @@ class WaterEdgeParams:
             raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
             raise ValueError("n_water, n_land and n_iter must be >= 1")
-
-
-def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int) -> np.ndarray:
-    """Sub-pixel rows: the largest L*a*b* step between ``band`` rows above and below.
-
-    Columns are box-blurred over 5 pixels first. Shapes as
-    :func:`detector.mirror.refine_on_mirror`.
-    """
-    if y0.shape != (image.shape[1],):
-        raise ValueError(f"y0 must be ({image.shape[1]},), got {y0.shape}")
-    height, width = image.shape[:2]
-    offsets = np.arange(-radius, radius + 1)
-    rows = np.round(y0).astype(np.intp)[None, :] + offsets[:, None]
-    rows = np.clip(rows, band, height - band)
-    # only the rows the sums reach (the colour conversion of a whole 1280x720 frame was
-    # 13 % of the method's time); the horizontal blur is row-local, so nothing changes
-    lo, hi = int(rows.min()) - band, int(rows.max()) + band
-    window = image[lo:hi].astype(np.float32) / 255.0
-    lab = cv2.blur(cv2.cvtColor(window, cv2.COLOR_RGB2Lab), (5, 1))
-    cum = np.concatenate([np.zeros((1, width, 3), np.float32), np.cumsum(lab, axis=0)])
-    rows_w = rows - lo
-    cols = np.arange(width)[None, :]
-    below = cum[rows_w + band, cols] - cum[rows_w, cols]
-    above = cum[rows_w, cols] - cum[rows_w - band, cols]
-    return parabola_peak(np.linalg.norm(below - above, axis=-1), rows)
-
-
-def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:
-    """Running median of ``y`` over ``width_frac * W`` columns (odd; edges repeated).
-
-    Parameters
-    ----------
-    y : (W,) ndarray
-        Rows per column, finite.
-    width_frac : float
-        Window as a fraction of ``W``; under 3 columns ``y`` is returned unchanged.
-
-    Returns
-    -------
-    (W,) float64 ndarray
-
-    Examples
-    --------
-    >>> y = np.full(100, 50.0); y[40:42] = 10.0; y[60:] = 70.0
-    >>> running_median(y, 0.05)[[41, 59, 60]].tolist()
-    [50.0, 50.0, 70.0]
-    """
-    if y.ndim != 1:
-        raise ValueError(f"y must be (W,), got {y.shape}")
-    k = int(round(width_frac * y.shape[0])) | 1
-    if k < 3:
-        return np.asarray(y, np.float64)
-    from scipy.ndimage import median_filter  # lazy: start-up time
-
-    return median_filter(np.asarray(y, np.float64), size=k, mode="nearest")
 
 
 def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):

@@ -20,14 +20,17 @@ resolution, and only near the path:
    for the sub-row position.
 
 :func:`refine_on_water_model` runs it twice, the second time centred on the first
-result with half the radius.
+result with half the radius. :func:`refine_on_contrast` snaps a line to the nearest colour
+step, and :func:`running_median` removes excursions a few columns wide.
 """
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from .curve import vertex_shift, viterbi_truncated_l1
+from .mirror import parabola_peak
 from .water_model import pixel_features, water_log_ratio
 
 FEATURE_SIGMAS = (0.5, 0.5)  # colour blur and structure-tensor window, image pixels
@@ -201,3 +204,58 @@ def refine_on_water_model(image: np.ndarray, y0: np.ndarray, radius: int) -> np.
     y = refine_once(image, y0, max(4, radius))
     y = refine_once(image, y, max(4, radius // 2))
     return np.clip(y, 0.0, float(image.shape[0]))
+
+
+def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int) -> np.ndarray:
+    """Sub-pixel rows: the largest L*a*b* step between ``band`` rows above and below.
+
+    Columns are box-blurred over 5 pixels first. Shapes as
+    :func:`detector.mirror.refine_on_mirror`.
+    """
+    if y0.shape != (image.shape[1],):
+        raise ValueError(f"y0 must be ({image.shape[1]},), got {y0.shape}")
+    height, width = image.shape[:2]
+    offsets = np.arange(-radius, radius + 1)
+    rows = np.round(y0).astype(np.intp)[None, :] + offsets[:, None]
+    rows = np.clip(rows, band, height - band)
+    # only the rows the sums reach (the colour conversion of a whole 1280x720 frame was
+    # 13 % of the method's time); the horizontal blur is row-local, so nothing changes
+    lo, hi = int(rows.min()) - band, int(rows.max()) + band
+    window = image[lo:hi].astype(np.float32) / 255.0
+    lab = cv2.blur(cv2.cvtColor(window, cv2.COLOR_RGB2Lab), (5, 1))
+    cum = np.concatenate([np.zeros((1, width, 3), np.float32), np.cumsum(lab, axis=0)])
+    rows_w = rows - lo
+    cols = np.arange(width)[None, :]
+    below = cum[rows_w + band, cols] - cum[rows_w, cols]
+    above = cum[rows_w, cols] - cum[rows_w - band, cols]
+    return parabola_peak(np.linalg.norm(below - above, axis=-1), rows)
+
+
+def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:
+    """Running median of ``y`` over ``width_frac * W`` columns (odd; edges repeated).
+
+    Parameters
+    ----------
+    y : (W,) ndarray
+        Rows per column, finite.
+    width_frac : float
+        Window as a fraction of ``W``; under 3 columns ``y`` is returned unchanged.
+
+    Returns
+    -------
+    (W,) float64 ndarray
+
+    Examples
+    --------
+    >>> y = np.full(100, 50.0); y[40:42] = 10.0; y[60:] = 70.0
+    >>> running_median(y, 0.05)[[41, 59, 60]].tolist()
+    [50.0, 50.0, 70.0]
+    """
+    if y.ndim != 1:
+        raise ValueError(f"y must be (W,), got {y.shape}")
+    k = int(round(width_frac * y.shape[0])) | 1
+    if k < 3:
+        return np.asarray(y, np.float64)
+    from scipy.ndimage import median_filter  # lazy: start-up time
+
+    return median_filter(np.asarray(y, np.float64), size=k, mode="nearest")
