@@ -41,6 +41,15 @@ Steps (all windows scale with the image: features are computed on a copy
 5. **Re-fit**: the models are fitted again with the path as the seed boundary (pixels
    more than half a band below it are water, more than half a band above it are not),
    and steps 3-5 are repeated, ``n_iter`` passes in all.
+
+   5b. **A stretch locked deep in the water** (chop only): far water that reflects dark
+   trees or hulls looks like them, so the first pass may run the path through the
+   chop below it for a stretch, and every re-fit then learns that far water as land.
+   Where the path lies more than ``deep_bands`` bands below its median, steps 2-5 run
+   again with land seeds from the top seed band only; where that path is higher, it
+   is taken (no higher than one band above the median), if it agrees with the first
+   on ``deep_agreement`` of the other columns and the rows it gives back to the water
+   are streaked along the rows like the water below (anisotropy, ``deep_anisotropy``).
 6. **Sub-pixel rows** at full resolution: on calm water the best mirror axis within
    ``refine_radius`` working pixels of the path (:func:`detector.mirror.refine_on_mirror`);
    on chop the water model fitted again, on full-resolution features of a strip around
@@ -162,6 +171,17 @@ class WaterEdgeParams:
         Working rows next to a boundary left out of its band evidence. 1.
     refine_depth : float
         Rows per side of the full-resolution mirror refinement, fraction of ``H``. 0.1.
+    deep_bands : float
+        Step 5b: columns of the chop path deeper than its median by this many bands are
+        re-examined (0: off). 2.
+    deep_agreement : float
+        Step 5b: share of the other columns on which the second hypothesis must lie
+        within a band of the path. 0.8.
+    deep_anisotropy : float
+        Step 5b: the rows taken back must be streaked like water: their median
+        anisotropy at least this share of the water's below the path. 0.5 (taken back
+        on Lake Garda: 8.0-11.9 dB against 7.7-9.4 below; backlit banks and facades
+        that the second hypothesis calls water: -1.9 to 2.5 against 8.6-11.3).
     min_evidence : float
         Mean evidence of the path, as a share of ``2 * band * clip``. 0.25 (the Lake
         Garda frames and the renders of the suites reach 0.33-0.87, a frame of water
@@ -197,6 +217,9 @@ class WaterEdgeParams:
     strip_radius: float = 8.0
     edge_gap: int = 1
     refine_depth: float = 0.1
+    deep_bands: float = 2.0
+    deep_agreement: float = 0.8
+    deep_anisotropy: float = 0.5
     min_evidence: float = 0.25
     smooth_frac: float = 0.03
 
@@ -214,6 +237,8 @@ class WaterEdgeParams:
             raise ValueError(f"mirror_cols must be in [0, 0.5), got {self.mirror_cols}")
         if not 0.0 <= self.smooth_frac < 0.5:
             raise ValueError(f"smooth_frac must be in [0, 0.5), got {self.smooth_frac}")
+        if self.deep_bands < 0 or not 0.0 <= self.deep_agreement <= 1.0:
+            raise ValueError("deep_bands must be >= 0 and deep_agreement in [0, 1]")
         if self.chop_mirror_weight < 0:
             raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
@@ -264,10 +289,13 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
     return ncc, line, bool(calm), model
 
 
-def _hypothesis(feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEdgeParams):
+def _hypothesis(
+    feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEdgeParams, top_land=False
+):
     """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
 
-    ``strength`` is the path's mean evidence as a share of ``2 * band * clip``.
+    ``strength`` is the path's mean evidence as a share of ``2 * band * clip``. With
+    ``top_land`` the re-fits take their land seeds from the top seed band only (step 5b).
     """
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
@@ -298,8 +326,43 @@ def _hypothesis(feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEd
         margin = max(1, band // 2)
         water = row_idx >= path[None, :] + margin
         land = row_idx < path[None, :] - margin
+        if top_land:
+            land = land & (row_idx < seed)
     strength = float(np.mean(evidence[path, np.arange(cols)]) / (2 * unit))
     return path, strength, ratio
+
+
+def _lift_deep_stretch(feats: np.ndarray, ncc: np.ndarray, line, path, p: WaterEdgeParams):
+    """Step 5b: ``(path, columns lifted)``; a stretch locked deep in the water taken back."""
+    rows = feats.shape[0]
+    band = max(2, int(round(p.band_frac * rows)))
+    level = float(np.median(path))
+    deep = path > level + p.deep_bands * band
+    if p.deep_bands <= 0 or not deep.any() or deep.all():
+        return path, 0
+    res = _hypothesis(feats, ncc, line, False, p, top_land=True)
+    if isinstance(res, str):
+        return path, 0
+    other = res[0]
+    # the second hypothesis must confirm the rest of the line, or it changed the models
+    # everywhere (a dark bank taken for water once its pixels are no land seeds)
+    if np.mean(np.abs(other[~deep] - path[~deep]) <= band) < p.deep_agreement:
+        return path, 0
+    lift = deep & (other < path)
+    lifted = np.maximum(other, int(level - band))
+    row_idx = np.arange(rows)[:, None]
+    between = (row_idx > lifted[None, :]) & (row_idx < path[None, :]) & lift[None, :]
+    below = row_idx > path[None, :] + band
+    if not between.any() or not below.any():
+        return path, 0
+    # the rows taken back must be streaked along the rows as the water below is (waves
+    # seen from a low camera), which banks, facades and trees are not
+    streaks = float(np.median(feats[..., 4][below]))
+    if streaks <= 0 or np.median(feats[..., 4][between]) < p.deep_anisotropy * streaks:
+        return path, 0
+    out = path.copy()
+    out[lift] = lifted[lift]
+    return out, int(lift.sum())
 
 
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
@@ -312,6 +375,8 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         return not_found(width, res)
     path, strength, ratio = res
     model = {"kind": "curve", "calm": bool(calm), **mirror, "evidence": strength}
+    if not calm:
+        path, model["deep_lifted"] = _lift_deep_stretch(feats, ncc, line, path, p)
     if strength < p.min_evidence:
         return not_found(width, f"no water edge (evidence {strength:.3f})", model)
     y = to_full_resolution(path.astype(np.float64), rows, height, width)

@@ -249,6 +249,43 @@ def test_a_calm_marina_with_scattered_mirror_peaks_is_calm():
     assert not off.model["calm"] and np.mean(np.abs(off.y - truth)) > 10.0
 
 
+def deep_stretch_case(between_anisotropy: float):
+    """A chop path (60 working rows) at row 20, but 40 rows deeper over columns 0-29;
+    features: anisotropy 10 dB (the water's streaks) everywhere except the rows the
+    lift would give back, which get ``between_anisotropy``."""
+    feats = np.zeros((60, 100, 5), np.float32)
+    feats[..., 4] = 10.0
+    feats[21:40, :30, 4] = between_anisotropy
+    path = np.full(100, 20, np.intp)
+    path[:30] = 40
+    return feats, path
+
+
+@pytest.mark.parametrize(
+    "between, other_rest, lifted",
+    [
+        (9.0, 20, 30),  # streaked like the water below: taken back
+        (1.0, 20, 0),  # a bank or facade (no streaks): kept
+        (9.0, 35, 0),  # the second hypothesis moved the rest of the line: not trusted
+    ],
+)
+def test_a_stretch_locked_deep_in_the_water_is_taken_back(monkeypatch, between, other_rest, lifted):
+    # band = round(0.06 * 60) = 4 rows: the path's median is row 20, so columns 0-29 (20
+    # rows deeper, > 2 bands) are re-examined. The second hypothesis (land seeds from the
+    # top band only) is given here: the true row 18 on the deep stretch, `other_rest`
+    # elsewhere. A lift stops one band above the median (row 16), here at row 18
+    feats, path = deep_stretch_case(between)
+    other = np.full(100, other_rest, np.intp)
+    other[:30] = 18
+    monkeypatch.setattr(water_edge, "_hypothesis", lambda *a, **k: (other, 1.0, None))
+    out, n = water_edge._lift_deep_stretch(feats, None, None, path, WaterEdgeParams())
+    assert n == lifted
+    expected = np.where(np.arange(100) < 30, 18, 20) if lifted else path
+    assert np.array_equal(out, expected)
+    off = water_edge._lift_deep_stretch(feats, None, None, path, WaterEdgeParams(deep_bands=0))
+    assert off[1] == 0 and np.array_equal(off[0], path)
+
+
 def test_follows_a_hull_down_to_the_water():
     sc = make_scene(288, 704, seed=4, shadow_length=0)
     img = sc.image.copy()
