@@ -289,6 +289,11 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
     return ncc, line, bool(calm), model
 
 
+def _band_rows(p: WaterEdgeParams, rows: int) -> int:
+    """Rows per side of the band evidence on a working copy ``rows`` tall."""
+    return max(2, int(round(p.band_frac * rows)))
+
+
 def _hypothesis(
     feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEdgeParams, top_land=False
 ):
@@ -300,7 +305,7 @@ def _hypothesis(
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
     bound_idx = np.arange(rows + 1)[:, None]
-    band = max(2, int(round(p.band_frac * rows)))
+    band = _band_rows(p, rows)
     seed = max(1, int(round(p.seed_frac * rows)))
     if calm:
         water = np.broadcast_to(row_idx >= line[None, :] + band, (rows, cols))
@@ -334,11 +339,13 @@ def _hypothesis(
 
 def _lift_deep_stretch(feats: np.ndarray, ncc: np.ndarray, line, path, p: WaterEdgeParams):
     """Step 5b: ``(path, columns lifted)``; a stretch locked deep in the water taken back."""
+    if p.deep_bands <= 0:
+        return path, 0
     rows = feats.shape[0]
-    band = max(2, int(round(p.band_frac * rows)))
+    band = _band_rows(p, rows)
     level = float(np.median(path))
     deep = path > level + p.deep_bands * band
-    if p.deep_bands <= 0 or not deep.any() or deep.all():
+    if not deep.any() or deep.all():
         return path, 0
     res = _hypothesis(feats, ncc, line, False, p, top_land=True)
     if isinstance(res, str):
@@ -375,10 +382,10 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         return not_found(width, res)
     path, strength, ratio = res
     model = {"kind": "curve", "calm": bool(calm), **mirror, "evidence": strength}
-    if not calm:
-        path, model["deep_lifted"] = _lift_deep_stretch(feats, ncc, line, path, p)
     if strength < p.min_evidence:
         return not_found(width, f"no water edge (evidence {strength:.3f})", model)
+    if not calm:
+        path, model["deep_lifted"] = _lift_deep_stretch(feats, ncc, line, path, p)
     y = to_full_resolution(path.astype(np.float64), rows, height, width)
     radius = max(2, int(round(p.refine_radius / scale)))
     if calm:
