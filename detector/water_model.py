@@ -29,6 +29,7 @@ from unmanned surface vehicles", IEEE Trans. Cybernetics 46(3), 2016.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -108,24 +109,81 @@ class Mixture:
     whiten: np.ndarray
 
 
-def _joint(x: np.ndarray, mix: Mixture) -> np.ndarray:
-    """``log w_k + log N(x | mu_k, C_k)`` for every sample and component: ``(N, K)``."""
-    out = np.empty((x.shape[0], mix.weights.shape[0]))
-    const = 0.5 * x.shape[1] * np.log(2.0 * np.pi)
-    for k, (w, mean, white) in enumerate(zip(mix.weights, mix.means, mix.whiten)):
-        z = (x - mean) @ white.T
-        half_logdet = -np.log(np.diag(white)).sum()
-        out[:, k] = np.log(w) - 0.5 * np.einsum("ij,ij->i", z, z) - half_logdet - const
+def quadratic_design(x: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """Monomials of ``x - centre`` up to degree 2, one per row: ``(D (D + 1) / 2 + D + 1, N)``.
+
+    Rows: the products ``u_i u_j`` for ``i <= j`` (row-major upper triangle), then
+    ``u_i``, then 1. A Gaussian's log-density is linear in them, so one matrix product
+    scores every sample under every component (:func:`mixture_coefficients`), and the
+    sums of an EM M-step are one product of the responsibilities with them. Samples run
+    along the rows (contiguous), which keeps every product and reduction below streaming.
+    """
+    if x.ndim != 2 or centre.shape != (x.shape[1],):
+        raise ValueError(f"x must be (N, D) and centre (D,), got {x.shape}, {centre.shape}")
+    n, d = x.shape
+    n_quad = d * (d + 1) // 2
+    out = np.empty((n_quad + d + 1, n))
+    u = out[n_quad : n_quad + d]
+    np.subtract(x.T, centre[:, None], out=u)
+    row = 0
+    for i in range(d):
+        for j in range(i, d):
+            np.multiply(u[i], u[j], out=out[row])
+            row += 1
+    out[-1] = 1.0
     return out
+
+
+@functools.cache
+def _triangle(d: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Row-major upper-triangle indices of a ``d x d`` matrix, and 1 / 2 for (off-)diagonal."""
+    iu, ju = np.triu_indices(d)
+    twice = np.where(iu == ju, 1.0, 2.0)
+    for a in (iu, ju, twice):
+        a.setflags(write=False)
+    return iu, ju, twice
+
+
+def mixture_coefficients(mix: Mixture, centre: np.ndarray) -> np.ndarray:
+    """Coefficients ``(D (D + 1) / 2 + D + 1, K)`` of ``log w_k + log N(x | mu_k, C_k)``.
+
+    For the monomials of :func:`quadratic_design` with the same ``centre``:
+    ``-(u - m)' P (u - m) / 2`` with ``m = mu - centre`` and ``P = C^-1``, expanded.
+    """
+    d = mix.means.shape[1]
+    iu, ju, twice = _triangle(d)
+    prec = np.swapaxes(mix.whiten, 1, 2) @ mix.whiten  # (K, D, D)
+    m = mix.means - centre
+    pm = np.einsum("kij,kj->ki", prec, m)
+    half_logdet = -np.log(np.diagonal(mix.whiten, axis1=1, axis2=2)).sum(axis=1)
+    const = 0.5 * d * np.log(2.0 * np.pi)
+    return np.concatenate(
+        [
+            (-0.5 * twice) * prec[:, iu, ju],
+            pm,
+            (np.log(mix.weights) - 0.5 * np.einsum("ki,ki->k", m, pm) - half_logdet - const)[
+                :, None
+            ],
+        ],
+        axis=1,
+    ).T
+
+
+def _logsumexp_components(joint: np.ndarray) -> np.ndarray:
+    """``log sum_k exp(joint[k])`` of a ``(K, N)`` array: ``(N,)``."""
+    top = np.max(joint, axis=0)
+    total = np.zeros_like(top)
+    for row in joint:
+        total += np.exp(row - top)
+    return top + np.log(total)
 
 
 def mixture_loglik(x: np.ndarray, mix: Mixture) -> np.ndarray:
     """Log-density of each row of ``x`` under ``mix``: ``(N,)``."""
     if x.ndim != 2 or x.shape[1] != mix.means.shape[1]:
         raise ValueError(f"x must be (N, {mix.means.shape[1]}), got {x.shape}")
-    joint = _joint(x, mix)
-    top = joint.max(axis=1)
-    return top + np.log(np.exp(joint - top[:, None]).sum(axis=1))
+    centre = mix.weights @ mix.means
+    return _logsumexp_components(mixture_coefficients(mix, centre).T @ quadratic_design(x, centre))
 
 
 def fit_mixture(x: np.ndarray, n_components: int, n_iter: int = 12) -> Mixture:
@@ -158,31 +216,35 @@ def fit_mixture(x: np.ndarray, n_components: int, n_iter: int = 12) -> Mixture:
         raise ValueError(f"need (N, D) samples with N >= {n_components}, got {x.shape}")
     x = x.astype(np.float64)
     n, d = x.shape
-    centred = x - x.mean(axis=0)
+    centre = x.mean(axis=0)
+    centred = x - centre
     _, vecs = np.linalg.eigh(centred.T @ centred + 1e-9 * np.eye(d))
     order = np.argsort(centred @ vecs[:, -1], kind="stable")
-    resp = np.zeros((n, n_components))
+    resp = np.zeros((n_components, n))
     for k, part in enumerate(np.array_split(order, n_components)):
-        resp[part, k] = 1.0
+        resp[k, part] = 1.0
+    design = quadratic_design(x, centre)
     for _ in range(n_iter):
-        mix = _m_step(x, resp)
-        joint = _joint(x, mix)
-        joint -= joint.max(axis=1, keepdims=True)
+        joint = mixture_coefficients(_m_step(design, resp, d, centre), centre).T @ design
+        joint -= joint.max(axis=0, keepdims=True)
         resp = np.exp(joint)
-        resp /= resp.sum(axis=1, keepdims=True)
-    return _m_step(x, resp)
+        resp /= resp.sum(axis=0, keepdims=True)
+    return _m_step(design, resp, d, centre)
 
 
-def _m_step(x: np.ndarray, resp: np.ndarray) -> Mixture:
-    n, d = x.shape
-    nk = resp.sum(axis=0) + 1e-9
-    means = (resp.T @ x) / nk[:, None]
-    whiten = np.empty((len(nk), d, d))
-    for k in range(len(nk)):
-        diff = x - means[k]
-        cov = (resp[:, k, None] * diff).T @ diff / nk[k] + COV_FLOOR * np.eye(d)
-        whiten[k] = np.linalg.inv(np.linalg.cholesky(cov))
-    return Mixture(nk / n, means, whiten)
+def _m_step(design: np.ndarray, resp: np.ndarray, d: int, centre: np.ndarray) -> Mixture:
+    """Weights, means and whitening of each component from the weighted monomial sums."""
+    n = design.shape[1]
+    sums = resp @ design.T  # (K, n_monomials): sum r u_i u_j, sum r u_i, sum r
+    nk = sums[:, -1] + 1e-9
+    iu, ju, _ = _triangle(d)
+    m = sums[:, iu.size : iu.size + d] / nk[:, None]
+    second = np.empty((resp.shape[0], d, d))
+    second[:, iu, ju] = sums[:, : iu.size] / nk[:, None]
+    second[:, ju, iu] = second[:, iu, ju]
+    cov = second - m[:, :, None] * m[:, None, :] + COV_FLOOR * np.eye(d)
+    whiten = np.linalg.inv(np.linalg.cholesky(cov))
+    return Mixture(nk / n, m + centre, whiten)
 
 
 def strided_samples(features: np.ndarray, mask: np.ndarray, max_samples: int) -> np.ndarray:
@@ -234,9 +296,17 @@ def water_log_ratio(
         raise ValueError("too few water seed pixels")
     water_mix = fit_mixture(seeds, n_water)
     floor = float(np.quantile(mixture_loglik(seeds, water_mix), outlier_quantile))
-    other = np.full(x.shape[0], floor)
+    centre = water_mix.weights @ water_mix.means
+    design = quadratic_design(x, centre)
+    coef = mixture_coefficients(water_mix, centre)
     land_seeds = strided_samples(features, land, max_samples)
-    if land_seeds.shape[0] >= 4 * n_land:
-        other = np.logaddexp(mixture_loglik(x, fit_mixture(land_seeds, n_land)), floor)
-    ratio = np.clip(mixture_loglik(x, water_mix) - other, -clip, clip)
+    has_land = land_seeds.shape[0] >= 4 * n_land
+    if has_land:
+        land_coef = mixture_coefficients(fit_mixture(land_seeds, n_land), centre)
+        coef = np.concatenate([coef, land_coef], axis=1)
+    joint = coef.T @ design
+    other = np.full(x.shape[0], floor)
+    if has_land:
+        other = np.logaddexp(_logsumexp_components(joint[n_water:]), floor)
+    ratio = np.clip(_logsumexp_components(joint[:n_water]) - other, -clip, clip)
     return ratio.reshape(features.shape[:2])

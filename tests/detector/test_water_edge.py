@@ -69,6 +69,23 @@ def test_mixture_is_deterministic_and_separates_clusters():
         fit_mixture(x[:1], 2)
 
 
+def test_mixture_loglik_matches_the_gaussian_density_term_by_term():
+    # the quadratic-monomial evaluation against log sum_k w_k N(x | mu_k, C_k) written
+    # out from the definition, on features of the module's range (L* ~50, 5-D)
+    rng = np.random.default_rng(3)
+    x = rng.normal(0, 1, (500, 5)) * [20, 10, 10, 8, 6] + [50, 0, 10, 20, 0]
+    mix = fit_mixture(x, 3)
+    dens = np.zeros(x.shape[0])
+    for w, mean, white in zip(mix.weights, mix.means, mix.whiten):
+        cov = np.linalg.inv(white.T @ white)
+        d = x - mean
+        maha = np.einsum("ni,ij,nj->n", d, np.linalg.inv(cov), d)
+        norm = np.sqrt((2 * np.pi) ** 5 * np.linalg.det(cov))
+        dens += w * np.exp(-0.5 * maha) / norm
+    assert np.allclose(mixture_loglik(x, mix), np.log(dens), rtol=0, atol=1e-9)
+    assert mix.weights.sum() == pytest.approx(1.0)
+
+
 def test_water_log_ratio_signs():
     feats = np.zeros((40, 30, 5), np.float32)
     feats[:20, :, 0] = 20.0  # "land": dark
