@@ -217,46 +217,63 @@ def viterbi_truncated_l1(cost: np.ndarray, lam: float, jump: float) -> np.ndarra
         raise ValueError(f"need a (K, N) cost and lam, jump >= 0, got {cost.shape}, {lam}, {jump}")
     n_states, n = cost.shape
     lk = lam * np.arange(n_states)
+    lk_rev = lk[::-1].copy()
+    cost_t = np.ascontiguousarray(cost.T, dtype=np.float64)
     # forward: the path costs only (the lower envelope of the L1 cones from two running
-    # minima, capped at the best state plus the jump); the arguments are recovered for
-    # the one state the path takes per column on the way back, which costs far fewer
-    # array operations than storing them for every state
+    # minima, capped at the best state plus the jump), written in place
     totals = np.empty((n, n_states))
-    total = cost[:, 0].astype(np.float64)
-    totals[0] = total
+    totals[0] = cost_t[0]
     minacc = np.minimum.accumulate
+    up, down = np.empty(n_states), np.empty(n_states)
     for j in range(1, n):
-        up = minacc(total - lk)
+        total = totals[j - 1]
+        np.subtract(total, lk, out=up)
+        minacc(up, out=up)
         up += lk
-        down = minacc((total + lk)[::-1])[::-1]
-        down -= lk
-        np.minimum(up, down, out=up)
+        np.add(total[::-1], lk_rev, out=down)
+        minacc(down, out=down)
+        from_above = down[::-1]
+        from_above -= lk
+        np.minimum(up, from_above, out=up)
         np.minimum(up, total.min() + jump, out=up)
-        total = up + cost[:, j]
-        totals[j] = total
+        np.add(up, cost_t[j], out=totals[j])
+    pointers = _predecessors(totals[:-1], lk, jump)
     path = np.empty(n, dtype=np.intp)
-    path[-1] = int(np.argmin(total))
+    k = int(np.argmin(totals[-1]))
+    path[-1] = k
     for j in range(n - 1, 0, -1):
-        path[j - 1] = _best_predecessor(totals[j - 1], int(path[j]), lk, jump)
+        k = pointers[j - 1][k]
+        path[j - 1] = k
     return path
 
 
-def _best_predecessor(prev: np.ndarray, k: int, lk: np.ndarray, jump: float) -> int:
-    """The state before ``k`` on the optimal path, with the forward pass's tie rules.
+def _predecessors(prev: np.ndarray, lk: np.ndarray, jump: float) -> list[list[int]]:
+    """The best state before each state of each column, from the forward totals ``(N, K)``.
 
-    From below (states ``<= k``) the last state attaining the minimum wins, from above
-    the first; below wins a tie between the two; a step that costs more than the best
-    state plus ``jump`` is replaced by a jump from the first best state.
+    The same arithmetic and tie rules as the forward pass: from below (states ``<= k``)
+    the last state attaining the running minimum wins, from above the first; below wins
+    a tie between the two; a step that costs more than the best state plus ``jump`` is
+    replaced by a jump from the first best state. All columns at once, so the way back
+    is one list lookup per column.
     """
-    below = prev[: k + 1] - lk[: k + 1]
-    i_up = k - int(np.argmin(below[::-1]))
-    up = below[i_up] + lk[k]
-    above = prev[k:] + lk[k:]
-    i_dn = int(np.argmin(above))
-    down = above[i_dn] - lk[k]
-    best, arg = (up, i_up) if up <= down else (down, k + i_dn)
-    g = int(np.argmin(prev))
-    return g if best > prev[g] + jump else arg
+    n_states = prev.shape[1]
+    states = np.arange(n_states)
+    minacc = np.minimum.accumulate
+    below = prev - lk
+    run_below = minacc(below, axis=1)
+    # the last k' <= k where ``below`` equals its own running minimum attains run_below[k]
+    arg_below = np.maximum.accumulate(np.where(below == run_below, states, -1), axis=1)
+    above = prev + lk
+    run_above = minacc(above[:, ::-1], axis=1)[:, ::-1]
+    marks = np.where(above == run_above, states, n_states)[:, ::-1]
+    arg_above = minacc(marks, axis=1)[:, ::-1]
+    from_below, from_above = run_below + lk, run_above - lk
+    take_below = from_below <= from_above
+    best = np.where(take_below, from_below, from_above)
+    arg = np.where(take_below, arg_below, arg_above)
+    first_best = np.argmin(prev, axis=1)
+    floor = prev[np.arange(prev.shape[0]), first_best] + jump
+    return np.where(best > floor[:, None], first_best[:, None], arg).tolist()
 
 
 def vertex_shift(below: np.ndarray, peak: np.ndarray, above: np.ndarray) -> np.ndarray:

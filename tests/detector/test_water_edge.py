@@ -35,6 +35,17 @@ def test_truncated_l1_viterbi_is_optimal(seed):
     assert got == pytest.approx(brute_force_path_cost(cost, lam, jump), abs=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_truncated_l1_viterbi_is_optimal_among_ties(seed):
+    # integer costs and steps: many paths tie, and the vectorised way back must still
+    # pick predecessors the forward totals agree with
+    rng = np.random.default_rng(100 + seed)
+    cost = rng.integers(0, 3, size=(5, 6)).astype(float)
+    path = viterbi_truncated_l1(cost, 1.0, 2.0)
+    got = cost[path, np.arange(6)].sum() + np.minimum(np.abs(np.diff(path)), 2.0).sum()
+    assert got == brute_force_path_cost(cost, 1.0, 2.0)
+
+
 def test_truncated_l1_pays_a_jump_for_a_hull():
     # a deep notch (a hull's bottom, 8 rows down over 3 columns): L1 alone would not
     # follow it at lam = 1, the truncated cost lets it step for the price of two jumps
