@@ -47,12 +47,27 @@ def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float, cols: int = 1) ->
         raise ValueError(f"luma must be (h, w) and depth >= 1, got {luma.shape}, {depth}")
     rows = luma.shape[0]
     padded = np.pad(luma.astype(np.float64), ((depth, depth), (0, 0)), mode="edge")
-    # every boundary at once: row slices (views), where _ncc gathers
-    pairs = (
-        (padded[depth - 1 - d : depth - d + rows], padded[depth + d : depth + d + rows + 1])
-        for d in range(depth)
+    # boundary b compares padded rows b .. b + depth - 1 (above, mirrored) with
+    # b + depth .. b + 2 depth - 1 (below): the plain sums are differences of running
+    # sums, only the cross term needs the pairs (row slices, views)
+    run = np.zeros((padded.shape[0] + 1, padded.shape[1]))
+    np.cumsum(padded, axis=0, out=run[1:])
+    run_sq = np.zeros_like(run)
+    np.cumsum(padded * padded, axis=0, out=run_sq[1:])
+    top, mid, end = slice(0, rows + 1), slice(depth, depth + rows + 1), slice(2 * depth, None)
+    sab = np.zeros((rows + 1, luma.shape[1]))
+    for d in range(depth):
+        sab += padded[depth - 1 - d : depth - d + rows] * padded[depth + d : depth + d + rows + 1]
+    return _normalise(
+        run[mid] - run[top],
+        run[end] - run[mid],
+        run_sq[mid] - run_sq[top],
+        run_sq[end] - run_sq[mid],
+        sab,
+        depth,
+        var_floor,
+        cols,
     )
-    return _normalise(*_pair_sums(pairs, (rows + 1, luma.shape[1])), depth, var_floor, cols)
 
 
 def mirror_ncc_on(

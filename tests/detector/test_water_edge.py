@@ -128,8 +128,10 @@ def test_mirror_ncc_windows_and_one_row_per_column():
     cov = np.mean(above * below) - above.mean() * below.mean()
     ref = cov / np.sqrt((above.var() + 0.05) * (below.var() + 0.05))
     assert full[30, 20] == pytest.approx(ref, abs=1e-9)
-    on = mirror_ncc_on(luma, np.full(40, 30), 12, 0.05, 11)
-    assert np.allclose(on, full[30], atol=1e-12)
+    # boundaries whose windows reach past the frame (edge rows repeated) agree too
+    for row in (0, 3, 30, 55, 60):
+        on = mirror_ncc_on(luma, np.full(40, row), 12, 0.05, 11)
+        assert np.allclose(on, full[row], atol=1e-12)
     assert np.array_equal(mirror_ncc(luma, 12, 0.5), mirror_ncc(luma, 12, 0.5, 1))
 
 
