@@ -116,7 +116,10 @@ def quadratic_design(x: np.ndarray, centre: np.ndarray) -> np.ndarray:
     ``u_i``, then 1. A Gaussian's log-density is linear in them, so one matrix product
     scores every sample under every component (:func:`mixture_coefficients`), and the
     sums of an EM M-step are one product of the responsibilities with them. Samples run
-    along the rows (contiguous), which keeps every product and reduction below streaming.
+    along the rows, so every product and reduction reads contiguous memory.
+
+    The second moments are raw (not about each component's mean); with the features'
+    ranges (|u| < ~100) and the covariance floor of 1, float64 loses ~1e-12 of it.
     """
     if x.ndim != 2 or centre.shape != (x.shape[1],):
         raise ValueError(f"x must be (N, D) and centre (D,), got {x.shape}, {centre.shape}")
