@@ -18,21 +18,32 @@ LEGACY = Path(__file__).parent / "data" / "legacy_v1"
 LEGACY_HASHES = {"plain": "aa8f16fb6af25d21", "denoised": "01197e6e559ede0a"}
 
 
+#: The PNGs were rendered on an Intel Xeon. Dr.Jit's LLVM backend compiles for the host
+#: CPU (vector width, fused multiply-add), so another CPU rounds some floats differently
+#: in the last bits, and a pixel whose value lies on a quantisation boundary lands on the
+#: neighbouring DN: 1 pixel of 3168 by 1 DN on an AMD EPYC. Same-machine byte identity
+#: is tested in test_render_determinism.py; here at most 3 pixels may differ, by 1 DN.
+CROSS_CPU_PIXELS, CROSS_CPU_DN = 3, 1
+
+
 @pytest.mark.parametrize("name", sorted(LEGACY_HASHES))
-def test_schema_1_spec_files_render_the_bytes_they_rendered_then(name):
+def test_schema_1_spec_files_render_the_image_they_rendered_then(name):
     """Files written by the code before schema 2 (88x36 calibration wall, 32 spp).
 
     ``plain`` is a file from before the denoiser existed (no ``denoise`` key);
     ``denoised`` one that opted in (``denoise: true``, OIDN at high quality).
-    The PNGs are the images that code rendered from them (llvm_ad_rgb).
+    The PNGs are the images that code rendered from them (llvm_ad_rgb), to the last
+    bit on the machine that wrote them, to rounding on another CPU.
     """
     spec = SceneSpec.from_json((LEGACY / f"{name}.spec.json").read_text())
     assert spec.schema_version == 1 and spec.render.spp == 32
     assert spec.content_hash() == LEGACY_HASHES[name]  # same render seed
     image = render_spec(spec, "llvm_ad_rgb").image
     old = cv2.cvtColor(cv2.imread(str(LEGACY / f"{name}.image.png")), cv2.COLOR_BGR2RGB)
-    differ = int(np.any(image != old, axis=2).sum())
-    assert differ == 0, f"{differ} of {image.shape[0] * image.shape[1]} pixels differ"
+    diff = np.abs(image.astype(np.int16) - old.astype(np.int16)).max(axis=2)
+    differ = int((diff > 0).sum())
+    assert differ <= CROSS_CPU_PIXELS, f"{differ} of {diff.size} pixels differ"
+    assert diff.max() <= CROSS_CPU_DN, f"a pixel differs by {diff.max()} DN"
 
 
 def test_keys_an_older_spec_leaves_out_take_that_versions_defaults():
