@@ -333,19 +333,43 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     # ones one after the other (each keeps its band of cubic coefficients)
     starts = compass_searches(coarse, {}, picks, 0.5 * p.coarse_step, 1.0)
     memo_fine: dict = {}
-    ranked = []
+    found_lines = []
     for cl, cr, _ in starts:
         left, right, e = compass_search(fine, memo_fine, cl, cr, 1.0, p.fine_step)
-        if any(max(abs(left - r[1]), abs(right - r[2])) < 0.5 for r in ranked):
-            continue  # converged onto a line already ranked
-        y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
-        s, _ = shadow_score(image, ev.domain, y, p, ev.cache)
-        evidence = -e / w
-        ranked.append((evidence * (1.0 + p.shadow_weight * s), left, right, evidence, s))
-    ranked.sort(key=lambda t: -t[0])
+        if any(max(abs(left - q[0]), abs(right - q[1])) < 0.5 for q in found_lines):
+            continue  # converged onto a line already found
+        found_lines.append((left, right, -e / w))
+    ranked, unscored = _rank_lines(image, ev, found_lines, x, p)
     _, left, right, best, _ = ranked[0]
     cands = [[round(v, 4) for v in (lt, rt, ev_, s)] for _, lt, rt, ev_, s in ranked]
+    cands += [[round(lt, 4), round(rt, 4), round(ev_, 4), None] for lt, rt, ev_ in unscored]
     return left, right, {"candidates": cands, "line_evidence": round(best, 6)}
+
+
+def _rank_lines(image: np.ndarray, ev: Evidence, lines: list, x: np.ndarray, p: RobustParams):
+    """Lines ``(left, right, evidence)`` ranked by ``evidence * (1 + shadow_weight * s)``.
+
+    Returns ``(ranked, unscored)``: ``(rank, left, right, evidence, s)`` by decreasing rank
+    (ties in the order of ``lines``), and the lines whose shadow score was not needed:
+    ``s <= 1``, so a line whose rank with ``s = 1`` stays below a rank already reached
+    cannot come first (nor tie), and its bands are not scored. The lines are scored in
+    order of decreasing evidence, so the first usually decides.
+    """
+    w = image.shape[1]
+    ranked, unscored, top = [], [], -np.inf
+    for i in sorted(range(len(lines)), key=lambda i: -lines[i][2]):
+        left, right, evidence = lines[i]
+        if max(evidence, evidence * (1.0 + p.shadow_weight)) < top:
+            unscored.append((i, lines[i]))
+            continue
+        y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
+        s, _ = shadow_score(image, ev.domain, y, p, ev.cache)
+        rank = evidence * (1.0 + p.shadow_weight * s)
+        top = max(top, rank)
+        ranked.append((i, (rank, left, right, evidence, s)))
+    ranked.sort(key=lambda t: (-t[1][0], t[0]))  # by rank, ties in the order of the lines
+    unscored.sort(key=lambda t: t[0])
+    return [r for _, r in ranked], [u for _, u in unscored]
 
 
 def conclude_robust(
