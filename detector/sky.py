@@ -156,7 +156,11 @@ def _top_components(cand: np.ndarray, min_pixels: float) -> np.ndarray:
     mask = np.zeros((h + 2, w + 2), dtype=np.uint8)
     lut = np.zeros(256, dtype=np.uint8)
     label = 0
-    for j in np.flatnonzero(cand[0]).tolist():
+    top = cand[0]
+    # each run of candidates along the top row lies in one component: its first pixel
+    # stands for it (a pixel of a run filled before is skipped as before)
+    starts = np.flatnonzero(top & np.concatenate(([True], ~top[:-1])))
+    for j in starts.tolist():
         if mask[1, j + 1]:
             continue  # already part of a component filled from further left
         label += 1
