@@ -166,7 +166,15 @@ class MethodSpec:
     summary: str
 
     def make_params(self, **overrides: Any) -> Any:
-        """Build the frozen parameter dataclass; unknown names raise ``ValueError``."""
+        """Build the frozen parameter dataclass; unknown names raise ``ValueError``.
+
+        Without overrides the instance is built once per spec and shared (the dataclasses
+        are frozen).
+        """
+        if not overrides:
+            cached = _DEFAULT_PARAMS.get(self.name)
+            if cached is not None and cached[0] is self:
+                return cached[1]
         names = {f.name for f in dataclasses.fields(self.params_cls)}
         unknown = sorted(set(overrides) - names)
         if unknown:
@@ -174,7 +182,10 @@ class MethodSpec:
                 f"unknown parameter(s) for method {self.name!r}: {', '.join(unknown)}; "
                 f"known: {', '.join(sorted(names))}"
             )
-        return self.params_cls(**{**self.defaults, **overrides})
+        params = self.params_cls(**{**self.defaults, **overrides})
+        if not overrides:
+            _DEFAULT_PARAMS[self.name] = (self, params)
+        return params
 
     def __call__(self, image: np.ndarray, **overrides: Any) -> Waterline:
         """Run the detector on ``image`` (see :func:`detector.detect`)."""
@@ -189,13 +200,43 @@ class MethodSpec:
             reason=out.reason,
             model=jsonable(out.model),
             method=self.name,
-            params=jsonable(dataclasses.asdict(params)),
+            params=params_json(params),
             elapsed_s=elapsed,
             diagnostics=out.diagnostics,
         )
 
 
 _REGISTRY: dict[str, MethodSpec] = {}
+#: name -> (spec, its parameters without overrides), built on first use.
+_DEFAULT_PARAMS: dict[str, tuple[MethodSpec, Any]] = {}
+#: parameters -> their JSON form (:func:`params_json`); a few dozen sets at most.
+_PARAMS_JSON: dict[Any, dict] = {}
+
+
+def params_json(params: Any) -> dict:
+    """``jsonable(dataclasses.asdict(params))``, memoised for hashable (frozen) parameters.
+
+    Each call returns a fresh dict (and fresh lists), so a caller may change it.
+    """
+    try:
+        cached = _PARAMS_JSON.get(params)
+    except TypeError:  # not hashable
+        return jsonable(dataclasses.asdict(params))
+    if cached is None:
+        cached = jsonable(dataclasses.asdict(params))
+        if len(_PARAMS_JSON) >= 64:
+            _PARAMS_JSON.clear()
+        _PARAMS_JSON[params] = cached
+    return _fresh(cached)
+
+
+def _fresh(value: Any) -> Any:
+    """A copy of the dicts and lists of a JSON value (the scalars are immutable)."""
+    if isinstance(value, dict):
+        return {k: _fresh(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_fresh(v) for v in value]
+    return value
 
 
 def register(
