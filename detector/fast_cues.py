@@ -146,9 +146,10 @@ def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: floa
         return out
     n = h - 2 * kk + 1  # boundaries y = kk .. h - kk; window rows y - kk .. y + kk - 1
     g = hp_padded
-    both = np.zeros((2 * n, wp), dtype=np.float32)  # cov rows, then variance rows
+    both = np.empty((2 * n, wp), dtype=np.float32)  # cov rows, then variance rows
     cov, var = both[:n], both[n:]
-    for k in range(kk):  # P = sum_k a_k b_k (k-th row above and below the boundary)
+    cv2.multiply(g[kk - 1 : kk - 1 + n], g[kk : kk + n], dst=cov)
+    for k in range(1, kk):  # P = sum_k a_k b_k (k-th row above and below the boundary)
         cv2.accumulateProduct(g[kk - 1 - k : kk - 1 - k + n], g[kk + k : kk + k + n], cov)
     s = window_sums(g, 2 * kk, 0)
     _sums_1d(cv2.multiply(g, g), 2 * kk, var)  # window_sums(g^2, 2 K, 0), in place
