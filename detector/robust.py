@@ -53,7 +53,14 @@ from .robust_lines import (
     compass_searches,
     exhaustive_picks,
 )
-from .robust_search import CubicRows, block_sums, max_over_rows, shadow_score
+from .robust_search import (
+    CubicRows,
+    block_sums,
+    max_over_rows,
+    pooled_columns,
+    rank_lines,
+    shadow_score,
+)
 from .sky import sky_bottom, sky_mask
 
 #: Score of a row boundary inside the sky (a penalty: below any possible evidence).
@@ -249,13 +256,6 @@ def _pooled(a: np.ndarray, pool: int) -> np.ndarray:
     return np.multiply(out, np.float32(1.0 / pool), out=out)
 
 
-def _line_rows(yl: np.ndarray, yr: np.ndarray, x: np.ndarray, width: int) -> np.ndarray:
-    """Rows ``(L, len(x))`` of the lines through ``(0, yl)`` and ``(W, yr)`` at columns ``x``."""
-    yl = np.asarray(yl, dtype=np.float64)[:, None]
-    yr = np.asarray(yr, dtype=np.float64)[:, None]
-    return yl + (yr - yl) * (x[None, :] / width)
-
-
 def pad_rows(score: np.ndarray) -> np.ndarray:
     """``score`` with its first row repeated once above and its last row twice below."""
     return np.concatenate((score[:1], score, score[-1:], score[-1:]), axis=0)
@@ -316,10 +316,18 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     reach = int(p.coarse_step // 2) * 2 + 1
     wide_sum = max_over_rows(pair_sum, reach)
     x = np.arange(w) + 0.5
-    cubic = CubicRows(score)
-    ev.cache["padded_rows"] = cubic.padded  # pad_rows(score), for conclude_robust
-
-    t_fine = x / w
+    # the fine stage on the pooled columns (the columns of a pool hold the same evidence
+    # but where the sky's bottom differs between them): a pool's columns are summed at the
+    # line's row at the pool's centre (their own rows differ from it by the line's slope
+    # per column: a second-order change of the total; the same lines to the fine step on
+    # all but a few frames, 1.2x faster)
+    pool = POOL_COLUMNS if w >= 32 * POOL_COLUMNS else 1
+    if pool > 1:
+        pooled, t_fine = pooled_columns(score, pool)
+        cubic = CubicRows(pooled)
+    else:
+        cubic, t_fine = CubicRows(score), x / w
+        ev.cache["padded_rows"] = cubic.padded  # pad_rows(score), for conclude_robust
 
     def fine(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
         return -cubic.line_totals(yl, yr, t_fine)
@@ -339,37 +347,11 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
         if any(max(abs(left - q[0]), abs(right - q[1])) < 0.5 for q in found_lines):
             continue  # converged onto a line already found
         found_lines.append((left, right, -e / w))
-    ranked, unscored = _rank_lines(image, ev, found_lines, x, p)
+    ranked, unscored = rank_lines(image, ev.domain, found_lines, p, ev.cache)
     _, left, right, best, _ = ranked[0]
     cands = [[round(v, 4) for v in (lt, rt, ev_, s)] for _, lt, rt, ev_, s in ranked]
     cands += [[round(lt, 4), round(rt, 4), round(ev_, 4), None] for lt, rt, ev_ in unscored]
     return left, right, {"candidates": cands, "line_evidence": round(best, 6)}
-
-
-def _rank_lines(image: np.ndarray, ev: Evidence, lines: list, x: np.ndarray, p: RobustParams):
-    """Lines ``(left, right, evidence)`` ranked by ``evidence * (1 + shadow_weight * s)``.
-
-    Returns ``(ranked, unscored)``: ``(rank, left, right, evidence, s)`` by decreasing rank
-    (ties in the order of ``lines``), and the lines whose shadow score was not needed:
-    ``s <= 1``, so a line whose rank with ``s = 1`` stays below a rank already reached
-    cannot come first (nor tie), and its bands are not scored. The lines are scored in
-    order of decreasing evidence, so the first usually decides.
-    """
-    w = image.shape[1]
-    ranked, unscored, top = [], [], -np.inf
-    for i in sorted(range(len(lines)), key=lambda i: -lines[i][2]):
-        left, right, evidence = lines[i]
-        if max(evidence, evidence * (1.0 + p.shadow_weight)) < top:
-            unscored.append((i, lines[i]))
-            continue
-        y = _line_rows(np.array([left]), np.array([right]), x, w)[0]
-        s, _ = shadow_score(image, ev.domain, y, p, ev.cache)
-        rank = evidence * (1.0 + p.shadow_weight * s)
-        top = max(top, rank)
-        ranked.append((i, (rank, left, right, evidence, s)))
-    ranked.sort(key=lambda t: (-t[1][0], t[0]))  # by rank, ties in the order of the lines
-    unscored.sort(key=lambda t: t[0])
-    return [r for _, r in ranked], [u for _, u in unscored]
 
 
 def conclude_robust(

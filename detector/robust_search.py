@@ -63,6 +63,35 @@ def block_sums(score: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
     return out, pairs
 
 
+def pooled_columns(score: np.ndarray, pool: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sums over groups of ``pool`` neighbouring columns and their centres as a share of ``W``.
+
+    Parameters
+    ----------
+    score : (R, W) ndarray of float32
+    pool : int
+        Columns per group; the last group holds the ``W % pool`` columns left, if any.
+
+    Returns
+    -------
+    sums : (R, ceil(W / pool)) ndarray of float32
+    centres : (ceil(W / pool),) ndarray of float64
+        The middle of each group's columns, ``(first + stop) / 2 / W``.
+    """
+    n_rows, w = score.shape
+    full = w // pool
+    out = np.empty((n_rows, -(-w // pool)), dtype=np.float32)
+    cols = score[:, : full * pool]
+    np.copyto(out[:, :full], cols[:, 0::pool])
+    for t in range(1, pool):
+        out[:, :full] += cols[:, t::pool]
+    if out.shape[1] > full:
+        out[:, full] = score[:, full * pool :].sum(axis=1)
+    first = np.arange(out.shape[1]) * pool
+    centres = 0.5 * (first + np.minimum(first + pool, w)) / w
+    return out, centres
+
+
 def max_over_rows(table: np.ndarray, reach: int) -> np.ndarray:
     """Maximum over the ``reach`` rows centred on each row (odd ``reach``), clipped at the ends.
 
@@ -134,7 +163,8 @@ class CubicRows:
     def line_totals(self, yl: np.ndarray, yr: np.ndarray, t: np.ndarray) -> np.ndarray:
         """:meth:`totals` of the lines ``y_j = yl + (yr - yl) t_j`` ``(L,)``, bit for bit.
 
-        ``t`` ``(W,)`` is ``(j + 1/2) / W`` (the rows of :func:`detector.robust._line_rows`).
+        ``t`` ``(W,)`` holds the columns' places as shares of the width, increasing
+        (``(j + 1/2) / W``, or the centres of :func:`pooled_columns`).
         A line's rows are monotone in ``j`` (each rounding is), so its first and last
         columns bound them: the clip is skipped when those lie inside ``[0, H]``, where it
         changes nothing.
@@ -172,6 +202,35 @@ class CubicRows:
         c3 *= u
         c3 += c0
         return np.add.reduce(c3, axis=-1)
+
+
+def rank_lines(
+    image: np.ndarray, domain: np.ndarray, lines: list, p: RobustParams, cache: dict | None = None
+) -> tuple[list, list]:
+    """Lines ``(left, right, evidence)`` ranked by ``evidence * (1 + shadow_weight * s)``.
+
+    ``s`` is :func:`shadow_score` of the line through ``(0, left)`` and ``(W, right)`` at the
+    column centres. Returns ``(ranked, unscored)``: ``(rank, left, right, evidence, s)`` by
+    decreasing rank (ties in the order of ``lines``), and the lines whose shadow score was
+    not needed: ``s <= 1``, so a line whose rank with ``s = 1`` stays below a rank already
+    reached can neither come first nor tie, and its bands are not scored. The lines are
+    scored in order of decreasing evidence, so the first usually decides.
+    """
+    w = image.shape[1]
+    t = (np.arange(w) + 0.5) / w
+    ranked, unscored, top = [], [], -np.inf
+    for i in sorted(range(len(lines)), key=lambda i: -lines[i][2]):
+        left, right, evidence = lines[i]
+        if max(evidence, evidence * (1.0 + p.shadow_weight)) < top:
+            unscored.append((i, lines[i]))
+            continue
+        s, _ = shadow_score(image, domain, left + (right - left) * t, p, cache)
+        rank = evidence * (1.0 + p.shadow_weight * s)
+        top = max(top, rank)
+        ranked.append((i, (rank, left, right, evidence, s)))
+    ranked.sort(key=lambda r: (-r[1][0], r[0]))  # by rank, ties in the order of the lines
+    unscored.sort(key=lambda u: u[0])
+    return [r for _, r in ranked], [u for _, u in unscored]
 
 
 def _first_at_least(y: np.ndarray, offset: float, guess: np.ndarray) -> np.ndarray:

@@ -263,3 +263,37 @@ def test_a_cell_of_lines_stays_within_the_bound_rows_of_its_centre(h, w, step):
     cell, reps = _exhaustive_cells(h, w, 8, step)
     rows = idx // idx.shape[1]
     assert np.abs(rows - rows[reps[cell]]).max() <= np.ceil(step) + 1
+
+
+def test_pooled_columns_sum_each_group_at_its_centre():
+    from detector.robust_search import pooled_columns
+
+    score = np.arange(3 * 7, dtype=np.float32).reshape(3, 7)
+    sums, centres = pooled_columns(score, 2)
+    np.testing.assert_array_equal(sums[:, :3], score[:, 0:6:2] + score[:, 1:6:2])
+    np.testing.assert_array_equal(sums[:, 3], score[:, 6])  # the odd last column alone
+    np.testing.assert_allclose(centres, np.array([1.0, 3.0, 5.0, 6.5]) / 7)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_rank_lines_skips_only_lines_that_cannot_come_first(seed):
+    from detector.robust_search import rank_lines
+
+    rng = np.random.default_rng(seed)
+    h, w = 80, 64
+    image = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+    image[40:] //= 2
+    domain = np.ones((h, w), dtype=bool)
+    p = RobustParams()
+    lines = [(rng.uniform(10, 70), rng.uniform(10, 70), rng.uniform(0.2, 1.0)) for _ in range(4)]
+    ranked, unscored = rank_lines(image, domain, lines, p)
+    t = (np.arange(w) + 0.5) / w
+    full = []
+    for i, (left, right, ev) in enumerate(lines):
+        s = shadow_score(image, domain, left + (right - left) * t, p)[0]
+        full.append((ev * (1.0 + p.shadow_weight * s), i))
+    full.sort(key=lambda r: (-r[0], r[1]))
+    assert ranked[0][:3] == (full[0][0], *lines[full[0][1]][:2])
+    assert len(ranked) + len(unscored) == len(lines)
+    for _, _, ev in unscored:  # even with s = 1 below the best rank
+        assert ev * (1.0 + p.shadow_weight) < ranked[0][0]
