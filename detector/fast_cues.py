@@ -224,7 +224,7 @@ def min_band_contrast(
 
 
 #: Bytes of one float32 plane of a row tile of :func:`local_cues`.
-TILE_BYTES = 1 << 18
+TILE_BYTES = 1 << 19
 
 
 def local_cues(
@@ -239,10 +239,11 @@ def local_cues(
     """Mirror concordance and band contrast of every row boundary, in tiles of rows.
 
     Each boundary depends only on the ``max(K, 3 h_rows)`` rows on either side of it, so
-    the planes are processed in bands of rows with that overlap (~12 live planes of a
-    tile then stay in a core's L2 cache: 1.25x faster at 1280x720). Every pass works row
-    by row, so the values are those of the whole plane, up to a few float32 ulp where
-    ``cv2.filter2D`` takes another code path for a tile's last rows.
+    the planes are processed in bands of rows with that overlap (512 KB per plane: the
+    cue rows of a 704x288 frame in one tile, whose overlap would cost 10 % more rows, a
+    1280x720 frame's in four; 5 % faster there than in tiles half as high). Every pass
+    works row by row, so the values are those of the whole plane, up to a few float32
+    ulp where ``cv2.filter2D`` takes another code path for a tile's last rows.
 
     Parameters
     ----------
