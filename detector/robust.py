@@ -301,20 +301,6 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     n_rows, w = score.shape
     h = n_rows - 1
     starts = np.arange(0, w, p.block)
-    block_sum, pair_sum = block_sums(score, p.block)  # (H + 1, B), (H + 1, ceil(B / 2))
-    block_table = block_sum.ravel()
-
-    t_coarse = _block_centres(starts, w)
-
-    def coarse(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
-        """``(yl, yr) -> minus the evidence`` of lines on the ``block``-column blocks."""
-        idx = _block_index(yl, yr, t_coarse, h)
-        return -np.take(block_table, idx).sum(axis=1, dtype=np.float64)
-
-    # exhaustive stage on blocks twice as wide, each block seeing its best evidence within
-    # half a grid step, so a narrow mirror peak between two grid lines is not lost
-    reach = int(p.coarse_step // 2) * 2 + 1
-    wide_sum = max_over_rows(pair_sum, reach)
     x = np.arange(w) + 0.5
     # the fine stage on the pooled columns (the columns of a pool hold the same evidence
     # but where the sky's bottom differs between them): a pool's columns are summed at the
@@ -328,6 +314,25 @@ def search_line(image: np.ndarray, ev: Evidence, p: RobustParams) -> tuple[float
     else:
         cubic, t_fine = CubicRows(score), x / w
         ev.cache["padded_rows"] = cubic.padded  # pad_rows(score), for conclude_robust
+    # the blocks' sums from the pools' sums where the pools tile the blocks (1 / pool of
+    # the strided reads; the same sums up to the order of the float32 additions)
+    if pool > 1 and p.block % pool == 0:
+        block_sum, pair_sum = block_sums(pooled, p.block // pool)
+    else:
+        block_sum, pair_sum = block_sums(score, p.block)  # (H + 1, B), (H + 1, ceil(B / 2))
+    block_table = block_sum.ravel()
+
+    t_coarse = _block_centres(starts, w)
+
+    def coarse(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
+        """``(yl, yr) -> minus the evidence`` of lines on the ``block``-column blocks."""
+        idx = _block_index(yl, yr, t_coarse, h)
+        return -np.take(block_table, idx).sum(axis=1, dtype=np.float64)
+
+    # exhaustive stage on blocks twice as wide, each block seeing its best evidence within
+    # half a grid step, so a narrow mirror peak between two grid lines is not lost
+    reach = int(p.coarse_step // 2) * 2 + 1
+    wide_sum = max_over_rows(pair_sum, reach)
 
     def fine(yl: np.ndarray, yr: np.ndarray) -> np.ndarray:
         return -cubic.line_totals(yl, yr, t_fine)
