@@ -124,7 +124,9 @@ def highpass(
     return cv2.scaleAdd(sums[:, :w], -1.0 / win, g)
 
 
-def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: float) -> np.ndarray:
+def mirror_concordance(
+    hp_padded: np.ndarray, k_rows: int, win: int, floor: float, out: np.ndarray | None = None
+) -> np.ndarray:
     """:func:`detector.cues.mirror_symmetry` of a plane padded by :func:`pad_columns`.
 
     Parameters
@@ -133,6 +135,8 @@ def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: floa
         The (high-passed) gray plane with its reflected columns.
     k_rows, win, floor : int, int, float
         As :func:`detector.cues.mirror_symmetry`.
+    out : (H + 1, W) ndarray of float32, optional
+        Where to write the result (every row).
 
     Returns
     -------
@@ -141,10 +145,14 @@ def mirror_concordance(hp_padded: np.ndarray, k_rows: int, win: int, floor: floa
     """
     h, wp = hp_padded.shape
     w, kk = wp - win + 1, int(k_rows)
-    out = np.zeros((h + 1, w), dtype=np.float32)
+    if out is None:
+        out = np.empty((h + 1, w), dtype=np.float32)
     if h < 2 * kk or kk < 1:
+        out[:] = 0.0
         return out
     n = h - 2 * kk + 1  # boundaries y = kk .. h - kk; window rows y - kk .. y + kk - 1
+    out[:kk] = 0.0
+    out[kk + n :] = 0.0
     g = hp_padded
     both = np.empty((2 * n, wp), dtype=np.float32)  # cov rows, then variance rows
     cov, var = both[:n], both[n:]
@@ -173,6 +181,7 @@ def min_band_contrast(
     h_rows: int,
     win: int,
     sums: list[np.ndarray | None] | None = None,
+    out: np.ndarray | None = None,
 ) -> np.ndarray:
     """``min`` of :func:`detector.cues.band_contrasts` at heights ``h_rows`` and ``3 h_rows``.
 
@@ -186,6 +195,8 @@ def min_band_contrast(
         Rows of the small band, columns pooled.
     sums : list of ndarray or None, optional
         ``window_sums(f, win, 1)`` of the features where already computed.
+    out : (H + 1, W) ndarray of float32, optional
+        Where to write the result (every row).
 
     Returns
     -------
@@ -195,10 +206,14 @@ def min_band_contrast(
     """
     h, wp = features[0].shape
     w, hh = wp - win + 1, int(h_rows)
-    out = np.zeros((h + 1, wp), dtype=np.float32)
+    if out is None:
+        out = np.empty((h + 1, w), dtype=np.float32)
     if h < 6 * hh or hh < 1:
-        return out[:, :w]
+        out[:] = 0.0
+        return out
     lo, nk = 3 * hh, h - 6 * hh + 1  # boundaries k = lo .. lo + nk - 1
+    out[:lo] = 0.0
+    out[lo + nk :] = 0.0
     e = [None, None]
     n1 = float(win * hh)
     sums = [None] * len(features) if sums is None else sums
@@ -218,9 +233,9 @@ def min_band_contrast(
             d = cv2.subtract(s[above], s[below])
             ratio = cv2.divide(cv2.multiply(d, d), den)
             e[i] = ratio if e[i] is None else cv2.add(e[i], ratio, dst=e[i])
-    m = np.minimum(e[0], e[1], out=e[0])
+    m = cv2.min(e[0][:, :w], e[1][:, :w])
     cv2.divide(m, cv2.add(m, 1.0), dst=out[lo : lo + nk])
-    return out[:, :w]
+    return out
 
 
 #: Bytes of one float32 plane of a row tile of :func:`local_cues`.
@@ -281,7 +296,11 @@ def local_cues(
         g_pad, c_pad = pad_columns(g[a:b], win), pad_columns(c[a:b], win)
         g_sums = window_sums(g_pad, win, 1)  # the high-pass and the band cue both need them
         hp_pad = pad_columns(highpass(g[a:b], g_pad, win, g_sums), win)
-        m = mirror_concordance(hp_pad, k_rows, win, floor)
-        ct = min_band_contrast([g_pad, c_pad], list(floors), h_rows, win, [g_sums, None])
-        out_m[o0:o1], out_c[o0:o1] = m[o0 - a : o1 - a], ct[o0 - a : o1 - a]
+        whole = a == 0 and b == h  # one tile: the results go straight to `out`
+        m = mirror_concordance(hp_pad, k_rows, win, floor, out_m if whole else None)
+        ct = min_band_contrast(
+            [g_pad, c_pad], list(floors), h_rows, win, [g_sums, None], out_c if whole else None
+        )
+        if not whole:
+            out_m[o0:o1], out_c[o0:o1] = m[o0 - a : o1 - a], ct[o0 - a : o1 - a]
     return out_m, out_c
