@@ -54,6 +54,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import machine_line  # noqa: E402
 
 from detector import available_methods, detect  # noqa: E402
+from detector.base import unavailable_reason  # noqa: E402
 from detector.synthetic import Scene, make_scene  # noqa: E402
 
 PAPER_SECONDS = 18.0  # Wei & He 2018, "Discussion and outlook": 279 x 695 px, MATLAB
@@ -234,6 +235,10 @@ def main() -> None:
     unknown = sorted(set(methods) - set(available_methods()))
     if unknown:
         fail(f"unknown method(s) {', '.join(unknown)}")
+    skipped = [(m, unavailable_reason(m)) for m in methods if unavailable_reason(m)]
+    methods = [m for m in methods if m not in dict(skipped)]
+    if not methods:
+        fail("no method can run: " + "; ".join(f"{m}: {why}" for m, why in skipped))
     if args.real is not None and not args.real.is_dir():
         fail(f"--real {args.real} is not a folder")
     sizes = parse_sizes(args.sizes)
@@ -246,6 +251,8 @@ def main() -> None:
     print(f"# paper: {PAPER_SECONDS:.0f} s per 279x695 image (MATLAB R2015b, 3.4 GHz)")
     if args.frames < 50:
         print("# fewer than 50 frames: a smoke run, not a reference measurement")
+    for method, why in skipped:
+        print(f"# {method} left out: {why}")
     print()
     if args.rendered:
         scenes = rendered_frames(args.rendered, args.frames)
