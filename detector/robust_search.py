@@ -44,17 +44,9 @@ def block_sums(score: np.ndarray, block: int) -> tuple[np.ndarray, np.ndarray]:
     pairs : (R, ceil(B / 2)) ndarray of float32
         Sums of blocks ``2 i`` and ``2 i + 1`` (the last block alone when ``B`` is odd).
     """
-    n_rows, w = score.shape
-    full = w // block
-    nb = full + (w % block > 0)
-    out = np.empty((n_rows, nb), dtype=np.float32)
-    if full:
-        cols = score[:, : full * block].reshape(n_rows, full, block)
-        np.copyto(out[:, :full], cols[..., 0])
-        for t in range(1, block):
-            out[:, :full] += cols[..., t]
-    if nb > full:
-        out[:, full] = score[:, full * block :].sum(axis=1)
+    n_rows = score.shape[0]
+    out, _ = pooled_columns(score, block)
+    nb = out.shape[1]
     half = nb // 2
     pairs = np.empty((n_rows, nb - half), dtype=np.float32)
     np.add(out[:, 0 : 2 * half : 2], out[:, 1 : 2 * half : 2], out=pairs[:, :half])
