@@ -298,18 +298,18 @@ def water_log_ratio(
     if seeds.shape[0] < 4 * n_water:
         raise ValueError("too few water seed pixels")
     water_mix = fit_mixture(seeds, n_water)
-    floor = float(np.quantile(mixture_loglik(seeds, water_mix), outlier_quantile))
+    # the seeds' and the pixels' scores share one centre and one set of coefficients
+    # (what mixture_loglik would build for each)
     centre = water_mix.weights @ water_mix.means
-    design = quadratic_design(x, centre)
     coef = mixture_coefficients(water_mix, centre)
+    seed_loglik = _logsumexp_components(coef.T @ quadratic_design(seeds, centre))
+    floor = float(np.quantile(seed_loglik, outlier_quantile))
     land_seeds = strided_samples(features, land, max_samples)
     has_land = land_seeds.shape[0] >= 4 * n_land
     if has_land:
         land_coef = mixture_coefficients(fit_mixture(land_seeds, n_land), centre)
         coef = np.concatenate([coef, land_coef], axis=1)
-    joint = coef.T @ design
-    other = np.full(x.shape[0], floor)
-    if has_land:
-        other = np.logaddexp(_logsumexp_components(joint[n_water:]), floor)
+    joint = coef.T @ quadratic_design(x, centre)
+    other = np.logaddexp(_logsumexp_components(joint[n_water:]), floor) if has_land else floor
     ratio = np.clip(_logsumexp_components(joint[:n_water]) - other, -clip, clip)
     return ratio.reshape(features.shape[:2])
