@@ -235,8 +235,9 @@ def main() -> None:
     unknown = sorted(set(methods) - set(available_methods()))
     if unknown:
         fail(f"unknown method(s) {', '.join(unknown)}")
-    skipped = [(m, unavailable_reason(m)) for m in methods if unavailable_reason(m)]
-    methods = [m for m in methods if m not in dict(skipped)]
+    reasons = {m: unavailable_reason(m) for m in methods}
+    skipped = [(m, why) for m, why in reasons.items() if why]
+    methods = [m for m in methods if not reasons[m]]
     if not methods:
         fail("no method can run: " + "; ".join(f"{m}: {why}" for m, why in skipped))
     if args.real is not None and not args.real.is_dir():
