@@ -50,6 +50,18 @@ Steps (all windows scale with the image: features are computed on a copy
    is taken (no higher than one band above the median), if it agrees with the first
    on ``deep_agreement`` of the other columns and the rows it gives back to the water
    are streaked along the rows like the water below (anisotropy, ``deep_anisotropy``).
+   5c. **A path on top of land** (chop only): a wall, bank or hull between the water
+   and the sky that neither seed band shows may be taken for water, and the path then
+   runs along its top (the skyline of a backlit park, a river's quay wall, a mountain
+   behind moored boats). If the two bands under the path are darker and less streaked
+   than the water at the bottom of the frame, steps 2-5 run again with those bands as
+   land seeds and the path kept a band below the first; the second path is taken if
+   the rows it gives to the land are, as a whole, less streaked than ``land_anisotropy``
+   times the water below it and ``land_darker`` L* darker, and then only in the columns
+   where those rows, pooled over ``land_window * w`` columns, are that much darker on
+   their own. Far water seen at a grazing angle is at least as bright as near water
+   (its Fresnel reflectance is higher), and where it mirrors a dark bank it is still
+   streaked by the waves.
 6. **Sub-pixel rows** at full resolution: on calm water the best mirror axis within
    ``refine_radius`` working pixels of the path (:func:`detector.mirror.refine_on_mirror`);
    on chop the water model fitted again, on full-resolution features of a strip around
@@ -69,6 +81,7 @@ from other pixels, and no mirror either.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -76,6 +89,7 @@ import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
+from .hypotheses import band_rows, drop_to_water, lift_deep_stretch
 from .mirror import (
     mirror_line,
     mirror_ncc,
@@ -186,6 +200,17 @@ class WaterEdgeParams:
         Mean evidence of the path, as a share of ``2 * band * clip``. 0.25 (the Lake
         Garda frames and the renders of the suites reach 0.33-0.87, a frame of water
         alone 0.18).
+    land_anisotropy : float
+        Step 5c: the rows given to the land must be less streaked than this share of the
+        water's anisotropy below them (0: off). 0.7 (on the suites' chop frames that
+        run the test, the land's rows are at 0.09-0.66 of the water's, the far water of
+        right paths at 0.84 and more; 0.65-0.8 make the same decisions).
+    land_darker : float
+        Step 5c: and darker than the water below by this many L* units. 3 (walls, banks
+        and hulls 5-18 darker; far water 0.3-5 brighter; 1-5 make the same decisions).
+    land_window : float
+        Step 5c: columns pooled by the per-column test, a fraction of the width. 0.1
+        (0.05 / 0.15: a river's wall half-found, or a marina's front 2-5 px worse).
     smooth_frac : float
         Window of the final running median, a fraction of the width (0: none). 0.03:
         excursions narrower than 1.5 % of the width go, narrow objects with them (Lake
@@ -222,6 +247,9 @@ class WaterEdgeParams:
     deep_anisotropy: float = 0.5
     min_evidence: float = 0.25
     smooth_frac: float = 0.03
+    land_anisotropy: float = 0.7
+    land_darker: float = 3.0
+    land_window: float = 0.1
 
     def __post_init__(self) -> None:
         if self.work_width < 32:
@@ -239,6 +267,10 @@ class WaterEdgeParams:
             raise ValueError(f"smooth_frac must be in [0, 0.5), got {self.smooth_frac}")
         if self.deep_bands < 0 or not 0.0 <= self.deep_agreement <= 1.0:
             raise ValueError("deep_bands must be >= 0 and deep_agreement in [0, 1]")
+        if self.land_anisotropy < 0 or self.land_darker < 0:
+            raise ValueError("land_anisotropy and land_darker must be >= 0")
+        if not 0.0 < self.land_window < 0.5:
+            raise ValueError(f"land_window must be in (0, 0.5), got {self.land_window}")
         if self.chop_mirror_weight < 0:
             raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
@@ -291,16 +323,24 @@ def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
 
 def _band_rows(p: WaterEdgeParams, rows: int) -> int:
     """Rows per side of the band evidence on a working copy ``rows`` tall."""
-    return max(2, int(round(p.band_frac * rows)))
+    return band_rows(p.band_frac, rows)
 
 
 def _hypothesis(
-    feats: np.ndarray, ncc: np.ndarray, line, calm: bool, p: WaterEdgeParams, top_land=False
+    feats: np.ndarray,
+    ncc: np.ndarray,
+    line,
+    calm: bool,
+    p: WaterEdgeParams,
+    top_land=False,
+    under=None,
 ):
     """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
 
     ``strength`` is the path's mean evidence as a share of ``2 * band * clip``. With
     ``top_land`` the re-fits take their land seeds from the top seed band only (step 5b).
+    With ``under`` (a path, chop only) the first fit also takes the two bands under that
+    path as land, and the path stays at least a band below it (step 5c).
     """
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
@@ -313,6 +353,10 @@ def _hypothesis(
         water = np.broadcast_to(row_idx >= rows - seed, (rows, cols))
     land = np.broadcast_to(row_idx < seed, (rows, cols))
     unit = band * p.clip
+    margin = max(1, band // 2)
+    if under is not None:
+        top = under[None, :] + margin
+        land = (land | ((row_idx >= top) & (row_idx < top + 2 * band))) & ~water
     # the mirror's share of the evidence, the same in every pass; on calm water the path
     # is also kept in a corridor around the mirror line
     if calm:
@@ -327,49 +371,15 @@ def _hypothesis(
         evidence = band_evidence(ratio, band, p.edge_gap) + mirror_term
         if calm:
             evidence = np.where(outside, evidence - 1e3 * unit, evidence)
+        if under is not None:
+            evidence = np.where(bound_idx < under[None, :] + band, evidence - 1e3 * unit, evidence)
         path = viterbi_truncated_l1(-evidence, p.lam * unit / 10.0, p.jump * unit)
-        margin = max(1, band // 2)
         water = row_idx >= path[None, :] + margin
         land = row_idx < path[None, :] - margin
         if top_land:
             land = land & (row_idx < seed)
     strength = float(np.mean(evidence[path, np.arange(cols)]) / (2 * unit))
     return path, strength, ratio
-
-
-def _lift_deep_stretch(feats: np.ndarray, ncc: np.ndarray, line, path, p: WaterEdgeParams):
-    """Step 5b: ``(path, columns lifted)``; a stretch locked deep in the water taken back."""
-    if p.deep_bands <= 0:
-        return path, 0
-    rows = feats.shape[0]
-    band = _band_rows(p, rows)
-    level = float(np.median(path))
-    deep = path > level + p.deep_bands * band
-    if not deep.any() or deep.all():
-        return path, 0
-    res = _hypothesis(feats, ncc, line, False, p, top_land=True)
-    if isinstance(res, str):
-        return path, 0
-    other = res[0]
-    # the second hypothesis must confirm the rest of the line, or it changed the models
-    # everywhere (a dark bank taken for water once its pixels are no land seeds)
-    if np.mean(np.abs(other[~deep] - path[~deep]) <= band) < p.deep_agreement:
-        return path, 0
-    lift = deep & (other < path)
-    lifted = np.maximum(other, int(level - band))
-    row_idx = np.arange(rows)[:, None]
-    between = (row_idx > lifted[None, :]) & (row_idx < path[None, :]) & lift[None, :]
-    below = row_idx > path[None, :] + band
-    if not between.any() or not below.any():
-        return path, 0
-    # the rows taken back must be streaked along the rows as the water below is (waves
-    # seen from a low camera), which banks, facades and trees are not
-    streaks = float(np.median(feats[..., 4][below]))
-    if streaks <= 0 or np.median(feats[..., 4][between]) < p.deep_anisotropy * streaks:
-        return path, 0
-    out = path.copy()
-    out[lift] = lifted[lift]
-    return out, int(lift.sum())
 
 
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
@@ -385,7 +395,10 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     if strength < p.min_evidence:
         return not_found(width, f"no water edge (evidence {strength:.3f})", model)
     if not calm:
-        path, model["deep_lifted"] = _lift_deep_stretch(feats, ncc, line, path, p)
+        # steps 5b and 5c: second hypotheses for two ways the re-fits lock in an error
+        second = functools.partial(_hypothesis, feats, ncc, line, False, p)
+        path, model["deep_lifted"] = lift_deep_stretch(feats, path, p, second)
+        path, model["land_dropped"] = drop_to_water(feats, path, p, second)
     y = to_full_resolution(path.astype(np.float64), rows, height, width)
     radius = max(2, int(round(p.refine_radius / scale)))
     if calm:

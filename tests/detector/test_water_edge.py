@@ -8,6 +8,7 @@ import pytest
 
 from detector import detect, water_edge
 from detector.curve import viterbi_truncated_l1
+from detector.hypotheses import drop_to_water, lift_deep_stretch
 from detector.mirror import mirror_line, mirror_ncc, mirror_ncc_on, strongest_line
 from detector.synthetic import make_reflection_scene, make_scene
 from detector.water_edge import WaterEdgeParams, band_evidence, running_median
@@ -299,7 +300,7 @@ def deep_stretch_case(between_anisotropy: float):
         (9.0, 35, 0),  # the second hypothesis moved the rest of the line: not trusted
     ],
 )
-def test_a_stretch_locked_deep_in_the_water_is_taken_back(monkeypatch, between, other_rest, lifted):
+def test_a_stretch_locked_deep_in_the_water_is_taken_back(between, other_rest, lifted):
     # band = round(0.06 * 60) = 4 rows: the path's median is row 20, so columns 0-29 (20
     # rows deeper, > 2 bands) are re-examined. The second hypothesis (land seeds from the
     # top band only) is given here: the true row 18 on the deep stretch, `other_rest`
@@ -307,13 +308,71 @@ def test_a_stretch_locked_deep_in_the_water_is_taken_back(monkeypatch, between, 
     feats, path = deep_stretch_case(between)
     other = np.full(100, other_rest, np.intp)
     other[:30] = 18
-    monkeypatch.setattr(water_edge, "_hypothesis", lambda *a, **k: (other, 1.0, None))
-    out, n = water_edge._lift_deep_stretch(feats, None, None, path, WaterEdgeParams())
+    calls = []
+
+    def second(**options):
+        calls.append(options)
+        return other, 1.0, None
+
+    out, n = lift_deep_stretch(feats, path, WaterEdgeParams(), second)
+    assert calls == [{"top_land": True}]
     assert n == lifted
     expected = np.where(np.arange(100) < 30, 18, 20) if lifted else path
     assert np.array_equal(out, expected)
-    off = water_edge._lift_deep_stretch(feats, None, None, path, WaterEdgeParams(deep_bands=0))
+    off = lift_deep_stretch(feats, path, WaterEdgeParams(deep_bands=0), second)
     assert off[1] == 0 and np.array_equal(off[0], path)
+
+
+def land_under_path_case(wall_cols: slice, wall_l: float, wall_anisotropy: float):
+    """A chop path (60 working rows) at row 15 on top of a wall (rows 15-29, columns
+    ``wall_cols``) that the models took for water; water (L* 40, anisotropy 10 dB) below
+    and in the other columns, from row 15 down."""
+    feats = np.zeros((60, 100, 5), np.float32)
+    feats[15:, :, 0] = 40.0
+    feats[15:, :, 4] = 10.0
+    feats[15:30, wall_cols, 0] = wall_l
+    feats[15:30, wall_cols, 4] = wall_anisotropy
+    return feats, np.full(100, 15, np.intp)
+
+
+@pytest.mark.parametrize(
+    "wall_l, wall_anisotropy, dropped",
+    [
+        (10.0, 1.0, True),  # dark and without streaks: a wall, bank or hull
+        (60.0, 1.0, False),  # brighter than the water below: far water at a grazing angle
+        (10.0, 10.0, False),  # dark but streaked: far water mirroring a dark bank
+    ],
+)
+def test_a_path_on_top_of_land_drops_to_the_water(wall_l, wall_anisotropy, dropped):
+    # the second hypothesis (land seeds under the path) is given: row 30, the wall's foot
+    feats, path = land_under_path_case(slice(None), wall_l, wall_anisotropy)
+    other = np.full(100, 30, np.intp)
+    calls = []
+
+    def second(**options):
+        calls.append(options)
+        return other, 1.0, None
+
+    out, n = drop_to_water(feats, path, WaterEdgeParams(), second)
+    # the cheap test on the two bands under the path already tells far water (bright, or
+    # streaked) from land: no second hypothesis is run for it
+    assert len(calls) == (1 if dropped else 0)
+    assert all(c.keys() == {"under"} and c["under"] is path for c in calls)
+    assert n == (100 if dropped else 0)
+    assert np.array_equal(out, other if dropped else path)
+    off = drop_to_water(feats, path, WaterEdgeParams(land_anisotropy=0), second)
+    assert off[1] == 0 and np.array_equal(off[0], path)
+
+
+def test_a_path_drops_only_where_the_land_is():
+    # the wall spans columns 0-49; elsewhere the first path was right and the second runs
+    # 15 rows into the water. The local test pools 11 columns (0.1 W, odd), so the
+    # decision switches within half a window (5 columns) of the wall's end
+    feats, path = land_under_path_case(slice(0, 50), 10.0, 1.0)
+    other = np.full(100, 30, np.intp)
+    out, n = drop_to_water(feats, path, WaterEdgeParams(), lambda **k: (other, 1.0, None))
+    assert np.all(out[:45] == 30) and np.all(out[56:] == 15)
+    assert 45 <= n <= 55
 
 
 def test_follows_a_hull_down_to_the_water():
@@ -350,6 +409,10 @@ def test_params_are_checked():
         WaterEdgeParams(mirror_xsigma=-0.1)
     with pytest.raises(ValueError, match="mirror_cols"):
         WaterEdgeParams(mirror_cols=0.5)
+    with pytest.raises(ValueError, match="land_window"):
+        WaterEdgeParams(land_window=0.0)
+    with pytest.raises(ValueError, match="land_anisotropy and land_darker"):
+        WaterEdgeParams(land_darker=-1.0)
 
 
 def test_running_median_removes_spikes_and_keeps_steps():
