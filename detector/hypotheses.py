@@ -10,7 +10,8 @@ the texture and brightness of the rows it moves say the assumption holds:
 * :func:`lift_deep_stretch` (5b): land seeds from the top of the frame only; the rows
   given back to the water must be streaked like the water below.
 * :func:`drop_to_water` (5c): the two bands under the path taken as land; the rows given
-  to the land must be less streaked and darker than the water below. Far water, seen at
+  to the land must be less streaked and darker than the water below, or show almost none
+  of its streaks. Far water, seen at
   a grazing angle, is at least as bright as near water (its Fresnel reflectance is
   higher), and where it mirrors something dark it is still streaked by the waves; a
   bank, wall or hull is neither.
@@ -104,29 +105,52 @@ def drop_to_water(
 ) -> tuple[np.ndarray, int]:
     """Step 5c: ``(path, columns dropped)``; a path on top of land the models took for water.
 
+    The whole path is examined first, then, if the rest of it holds, a stretch more than
+    ``deep_bands`` bands above its median (a tree crown or a roof taken from the sky
+    down, at the side of a frame whose other columns are right).
+
     Parameters as :func:`lift_deep_stretch`; ``hypothesis`` is called with ``under=path``
-    (land seeds from the two bands under the path, which it must stay a band below).
+    (land seeds from the two bands under the path, which it must stay a band below) and,
+    for a stretch, ``under_cols`` (the columns where that holds).
     """
     if p.land_anisotropy <= 0:
         return path, 0
+    out = _drop_where(feats, path, p, hypothesis, None)
+    if out[1] or p.deep_bands <= 0:
+        return out
+    band = band_rows(p.band_frac, feats.shape[0])
+    high = path < float(np.median(path)) - p.deep_bands * band
+    if not high.any() or high.all():
+        return path, 0
+    return _drop_where(feats, path, p, hypothesis, high)
+
+
+def _drop_where(feats, path, p, hypothesis: Callable, columns) -> tuple[np.ndarray, int]:
+    """:func:`drop_to_water` on every column (``columns`` None) or on a stretch of them."""
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
     band = band_rows(p.band_frac, rows)
     seed = max(1, int(round(p.seed_frac * rows)))
+    where = np.ones(cols, bool) if columns is None else columns
     top = path[None, :] + max(1, band // 2)
     # a cheap test first: the two bands under the path are darker and less streaked than
     # the water at the bottom of the frame
     under = (row_idx >= top) & (row_idx < top + 2 * band) & (row_idx < rows - seed)
     bottom = np.broadcast_to(row_idx >= rows - seed, (rows, cols))
-    if not _unlike_water(feats, under, bottom, 1.0, 0.0):
-        return path, 0
-    res = hypothesis(under=path)
+    bare = p.bare_anisotropy * _median_feature(feats, 4, bottom)
+    if not _unlike_water(feats, under & where, bottom, 1.0, 0.0):
+        if not _median_feature(feats, 4, under & where) < bare:
+            return path, 0
+    res = hypothesis(under=path) if columns is None else hypothesis(under=path, under_cols=where)
     if isinstance(res, str) or res[1] < p.min_evidence:
         return path, 0
     other = res[0]
-    between = (row_idx >= path[None, :]) & (row_idx < other[None, :])
+    between = (row_idx >= path[None, :]) & (row_idx < other[None, :]) & where
     below = row_idx >= other[None, :] + band
-    if not _unlike_water(feats, between, below, p.land_anisotropy, p.land_darker):
+    # rows that show almost none of the water's streaks are land however bright they are
+    # (a sunlit crown); otherwise they must be darker too (far water may lose its streaks)
+    bare = _median_feature(feats, 4, between) < p.bare_anisotropy * _median_feature(feats, 4, below)
+    if not bare and not _unlike_water(feats, between, below, p.land_anisotropy, p.land_darker):
         return path, 0
     # only where the land lies: the rows between the two paths, in a window of columns,
     # must be darker than the water below on their own (the second path runs a band or
@@ -137,7 +161,12 @@ def drop_to_water(
     local_sum = np.convolve((feats[..., 0] * between).sum(axis=0), kernel, mode="same")
     local_count = np.convolve(between.sum(axis=0), kernel, mode="same")
     local_level = local_sum / np.maximum(local_count, 1)
-    land = (local_level < float(np.mean(feats[..., 0][below])) - p.land_darker) & (other > path)
+    land = local_level < float(np.mean(feats[..., 0][below])) - p.land_darker
+    if bare:
+        local_sum = np.convolve((feats[..., 4] * between).sum(axis=0), kernel, mode="same")
+        streaks = float(np.mean(feats[..., 4][below]))
+        land |= local_sum / np.maximum(local_count, 1) < p.bare_anisotropy * streaks
+    land &= (other > path) & where
     if not land.any():
         return path, 0
     return np.where(land, other, path), int(land.sum())

@@ -245,3 +245,62 @@ def parabola_peak(score: np.ndarray, rows: np.ndarray) -> np.ndarray:
     cols = np.arange(score.shape[1])
     k = np.clip(np.argmax(score, axis=0), 1, score.shape[0] - 2)
     return rows[k, cols] + vertex_shift(score[k - 1, cols], score[k, cols], score[k + 1, cols])
+
+
+MIN_MIRROR_ROWS = 8  # an NCC over fewer rows per side agrees by chance on small frames
+MIRROR_FLOOR = 0.5  # variance floor of the mirror NCC, squared L* units
+# along a given line no maximum is taken, and a 2-D window pools ~400 pixels: a tenth of
+# the floor keeps dark banks (L* 2-10) from being floored to NCC ~0.1
+MIRROR_FLOOR_LINE = 0.05
+# test (c) takes the best of ~10^3 lines: with few pixels per 2-D window the best median
+# NCC of a lit shore is high by chance (0.51 at 88 x 36, 33 pixels; 0.15-0.30 from 110)
+MIN_LINE_NCC_PIXELS = 128
+
+
+def calm_water_test(luma: np.ndarray, p) -> tuple[np.ndarray, np.ndarray, bool, dict]:
+    """Step 1 of ``water-edge``: ``(ncc, line, calm, fields)``.
+
+    The per-column mirror NCC of ``luma`` (working copy, L*), the mirror line (rows per
+    column), whether the water is calm, and the model's fields; ``p`` holds the
+    ``WaterEdgeParams`` of :mod:`detector.water_edge`, whose docstring gives tests (a)-(c).
+    """
+    rows, cols = luma.shape
+    if p.mirror_highpass > 0:
+        luma = luma - cv2.GaussianBlur(luma, (0, 0), p.mirror_highpass)
+    depth = int(round(p.mirror_depth * rows))
+    ncc_depth = max(3, depth)
+    ncc = mirror_ncc(luma, ncc_depth, MIRROR_FLOOR)
+    across = luma
+    if p.mirror_xsigma > 0:
+        # only what varies along the row: horizontal bands are symmetric in open water too
+        blur = cv2.GaussianBlur(luma, (0, 0), sigmaX=p.mirror_xsigma * cols, sigmaY=0.01)
+        across = luma - blur
+    window = max(1, int(round(p.mirror_cols * cols))) | 1
+    ncc_2d = mirror_ncc(across, ncc_depth, MIRROR_FLOOR, window)
+    x = np.arange(cols) + 0.5
+    enough = depth >= MIN_MIRROR_ROWS
+    # (a) the per-column test, verified: along its line the 2-D NCC of the row-varying
+    # part must reach mirror_min_row_ncc
+    a, b, agreement, strength = mirror_line(ncc)
+    line = a * x + b
+    on_line = np.round(line).astype(np.intp)
+    row_ncc = mirror_ncc_on(across, on_line, ncc_depth, MIRROR_FLOOR_LINE, window)
+    row_ncc = float(np.median(row_ncc))
+    model = {"mirror_agreement": agreement, "mirror_ncc": strength, "mirror_row_ncc": row_ncc}
+    calm = enough and agreement >= p.calm_agreement and strength >= p.mirror_min_ncc
+    calm = calm and row_ncc >= p.mirror_min_row_ncc
+    # (b) the same test on the 2-D NCC of the row-varying part
+    a2, b2, agreement_2d, strength_2d = mirror_line(ncc_2d)
+    model.update(mirror_agreement_2d=agreement_2d, mirror_ncc_2d=strength_2d)
+    if not calm and enough and agreement_2d >= p.calm_agreement:
+        calm = strength_2d >= p.mirror_min_ncc
+        line = a2 * x + b2
+    # (c) the peaks scatter about several axes (a facade's floors, boats before a quay):
+    # the line of the largest median 2-D NCC, among lines with full windows on both sides
+    pooled = ncc_depth * window >= MIN_LINE_NCC_PIXELS
+    if not calm and enough and pooled and p.mirror_min_line_ncc <= 1.0 and rows >= 2 * depth:
+        a3, b3, strength_line = strongest_line(ncc_2d, depth, rows - depth)
+        model["mirror_line_ncc"] = strength_line
+        if strength_line >= p.mirror_min_line_ncc:
+            calm, line = True, a3 * x + b3
+    return ncc, line, bool(calm), model

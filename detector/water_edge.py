@@ -50,18 +50,22 @@ Steps (all windows scale with the image: features are computed on a copy
    is taken (no higher than one band above the median), if it agrees with the first
    on ``deep_agreement`` of the other columns and the rows it gives back to the water
    are streaked along the rows like the water below (anisotropy, ``deep_anisotropy``).
+
    5c. **A path on top of land** (chop only): a wall, bank or hull between the water
    and the sky that neither seed band shows may be taken for water, and the path then
    runs along its top (the skyline of a backlit park, a river's quay wall, a mountain
    behind moored boats). If the two bands under the path are darker and less streaked
-   than the water at the bottom of the frame, steps 2-5 run again with those bands as
-   land seeds and the path kept a band below the first; the second path is taken if
-   the rows it gives to the land are, as a whole, less streaked than ``land_anisotropy``
-   times the water below it and ``land_darker`` L* darker, and then only in the columns
-   where those rows, pooled over ``land_window * w`` columns, are that much darker on
-   their own. Far water seen at a grazing angle is at least as bright as near water
-   (its Fresnel reflectance is higher), and where it mirrors a dark bank it is still
-   streaked by the waves.
+   than the water at the bottom of the frame (or bare of streaks), steps 2-5 run again
+   with those bands as land seeds and the path kept a band below the first. The second
+   path is taken if the rows it gives to the land are, as a whole, less streaked than
+   ``land_anisotropy`` times the water below it and ``land_darker`` L* darker (or less
+   streaked than ``bare_anisotropy`` times, whatever their brightness), and then only in
+   the columns where those rows, pooled over ``land_window * w`` columns, pass on their
+   own. If the whole path passes no test, a stretch more than ``deep_bands`` bands above
+   its median is examined alone (a tree crown taken from the sky down at a frame's
+   side). Far water seen at a grazing angle is at least as bright as near water (its
+   Fresnel reflectance is higher), and where it mirrors a dark bank it is still streaked
+   by the waves.
 6. **Sub-pixel rows** at full resolution: on calm water the best mirror axis within
    ``refine_radius`` working pixels of the path (:func:`detector.mirror.refine_on_mirror`);
    on chop the water model fitted again, on full-resolution features of a strip around
@@ -84,31 +88,16 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
 from .hypotheses import band_rows, drop_to_water, lift_deep_stretch
-from .mirror import (
-    mirror_line,
-    mirror_ncc,
-    mirror_ncc_on,
-    refine_on_mirror,
-    strongest_line,
-)
+from .mirror import calm_water_test, refine_on_mirror
 from .water_model import pixel_features, water_log_ratio
 from .water_refine import band_evidence, refine_on_contrast, refine_on_water_model, running_median
 
-MIN_MIRROR_ROWS = 8  # an NCC over fewer rows per side agrees by chance on small frames
 MIN_SEED_PIXELS = 256  # ~4 samples per parameter of a 3-component, 5-D mixture (63)
-MIRROR_FLOOR = 0.5  # variance floor of the mirror NCC, squared L* units
-# along a given line no maximum is taken, and a 2-D window pools ~400 pixels: a tenth of
-# the floor keeps dark banks (L* 2-10) from being floored to NCC ~0.1
-MIRROR_FLOOR_LINE = 0.05
-# test (c) takes the best of ~10^3 lines: with few pixels per 2-D window the best median
-# NCC of a lit shore is high by chance (0.51 at 88 x 36, 33 pixels; 0.15-0.30 from 110)
-MIN_LINE_NCC_PIXELS = 128
 
 
 @dataclass(frozen=True)
@@ -208,6 +197,10 @@ class WaterEdgeParams:
     land_darker : float
         Step 5c: and darker than the water below by this many L* units. 3 (walls, banks
         and hulls 5-18 darker; far water 0.3-5 brighter; 1-5 make the same decisions).
+    bare_anisotropy : float
+        Step 5c: rows with less than this share of the water's anisotropy are land
+        however bright they are (sunlit crowns). 0.3 (the land's rows 0.07-0.3 of the
+        water's; the far band of the open sea, which loses its streaks, 0.43 and more).
     land_window : float
         Step 5c: columns pooled by the per-column test, a fraction of the width. 0.1
         (0.05 / 0.15: a river's wall half-found, or a marina's front 2-5 px worse).
@@ -249,6 +242,7 @@ class WaterEdgeParams:
     smooth_frac: float = 0.03
     land_anisotropy: float = 0.7
     land_darker: float = 3.0
+    bare_anisotropy: float = 0.3
     land_window: float = 0.1
 
     def __post_init__(self) -> None:
@@ -267,58 +261,14 @@ class WaterEdgeParams:
             raise ValueError(f"smooth_frac must be in [0, 0.5), got {self.smooth_frac}")
         if self.deep_bands < 0 or not 0.0 <= self.deep_agreement <= 1.0:
             raise ValueError("deep_bands must be >= 0 and deep_agreement in [0, 1]")
-        if self.land_anisotropy < 0 or self.land_darker < 0:
-            raise ValueError("land_anisotropy and land_darker must be >= 0")
+        if min(self.land_anisotropy, self.land_darker, self.bare_anisotropy) < 0:
+            raise ValueError("land_anisotropy, land_darker and bare_anisotropy must be >= 0")
         if not 0.0 < self.land_window < 0.5:
             raise ValueError(f"land_window must be in (0, 0.5), got {self.land_window}")
         if self.chop_mirror_weight < 0:
             raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
             raise ValueError("n_water, n_land and n_iter must be >= 1")
-
-
-def _mirror_test(luma: np.ndarray, p: WaterEdgeParams):
-    """Step 1: the mirror NCC, the calm decision, the mirror line and the model's fields."""
-    rows, cols = luma.shape
-    if p.mirror_highpass > 0:
-        luma = luma - cv2.GaussianBlur(luma, (0, 0), p.mirror_highpass)
-    depth = int(round(p.mirror_depth * rows))
-    ncc_depth = max(3, depth)
-    ncc = mirror_ncc(luma, ncc_depth, MIRROR_FLOOR)
-    across = luma
-    if p.mirror_xsigma > 0:
-        # only what varies along the row: horizontal bands are symmetric in open water too
-        blur = cv2.GaussianBlur(luma, (0, 0), sigmaX=p.mirror_xsigma * cols, sigmaY=0.01)
-        across = luma - blur
-    window = max(1, int(round(p.mirror_cols * cols))) | 1
-    ncc_2d = mirror_ncc(across, ncc_depth, MIRROR_FLOOR, window)
-    x = np.arange(cols) + 0.5
-    enough = depth >= MIN_MIRROR_ROWS
-    # (a) the per-column test, verified: along its line the 2-D NCC of the row-varying
-    # part must reach mirror_min_row_ncc
-    a, b, agreement, strength = mirror_line(ncc)
-    line = a * x + b
-    on_line = np.round(line).astype(np.intp)
-    row_ncc = mirror_ncc_on(across, on_line, ncc_depth, MIRROR_FLOOR_LINE, window)
-    row_ncc = float(np.median(row_ncc))
-    model = {"mirror_agreement": agreement, "mirror_ncc": strength, "mirror_row_ncc": row_ncc}
-    calm = enough and agreement >= p.calm_agreement and strength >= p.mirror_min_ncc
-    calm = calm and row_ncc >= p.mirror_min_row_ncc
-    # (b) the same test on the 2-D NCC of the row-varying part
-    a2, b2, agreement_2d, strength_2d = mirror_line(ncc_2d)
-    model.update(mirror_agreement_2d=agreement_2d, mirror_ncc_2d=strength_2d)
-    if not calm and enough and agreement_2d >= p.calm_agreement:
-        calm = strength_2d >= p.mirror_min_ncc
-        line = a2 * x + b2
-    # (c) the peaks scatter about several axes (a facade's floors, boats before a quay):
-    # the line of the largest median 2-D NCC, among lines with full windows on both sides
-    pooled = ncc_depth * window >= MIN_LINE_NCC_PIXELS
-    if not calm and enough and pooled and p.mirror_min_line_ncc <= 1.0 and rows >= 2 * depth:
-        a3, b3, strength_line = strongest_line(ncc_2d, depth, rows - depth)
-        model["mirror_line_ncc"] = strength_line
-        if strength_line >= p.mirror_min_line_ncc:
-            calm, line = True, a3 * x + b3
-    return ncc, line, bool(calm), model
 
 
 def _band_rows(p: WaterEdgeParams, rows: int) -> int:
@@ -334,13 +284,15 @@ def _hypothesis(
     p: WaterEdgeParams,
     top_land=False,
     under=None,
+    under_cols=None,
 ):
     """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
 
     ``strength`` is the path's mean evidence as a share of ``2 * band * clip``. With
     ``top_land`` the re-fits take their land seeds from the top seed band only (step 5b).
     With ``under`` (a path, chop only) the first fit also takes the two bands under that
-    path as land, and the path stays at least a band below it (step 5c).
+    path as land, and the path stays at least a band below it (step 5c); with
+    ``under_cols`` only in those columns.
     """
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
@@ -356,7 +308,9 @@ def _hypothesis(
     margin = max(1, band // 2)
     if under is not None:
         top = under[None, :] + margin
-        land = (land | ((row_idx >= top) & (row_idx < top + 2 * band))) & ~water
+        under_cols = np.ones(cols, bool) if under_cols is None else under_cols
+        extra = (row_idx >= top) & (row_idx < top + 2 * band) & under_cols
+        land = (land | extra) & ~water
     # the mirror's share of the evidence, the same in every pass; on calm water the path
     # is also kept in a corridor around the mirror line
     if calm:
@@ -372,7 +326,8 @@ def _hypothesis(
         if calm:
             evidence = np.where(outside, evidence - 1e3 * unit, evidence)
         if under is not None:
-            evidence = np.where(bound_idx < under[None, :] + band, evidence - 1e3 * unit, evidence)
+            banned = (bound_idx < under[None, :] + band) & under_cols
+            evidence = np.where(banned, evidence - 1e3 * unit, evidence)
         path = viterbi_truncated_l1(-evidence, p.lam * unit / 10.0, p.jump * unit)
         water = row_idx >= path[None, :] + margin
         land = row_idx < path[None, :] - margin
@@ -386,7 +341,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
     feats, scale = pixel_features(image, min(p.work_width, width))
     rows = feats.shape[0]
-    ncc, line, calm, mirror = _mirror_test(feats[..., 0], p)
+    ncc, line, calm, mirror = calm_water_test(feats[..., 0], p)
     res = _hypothesis(feats, ncc, line, calm, p)
     if isinstance(res, str):
         return not_found(width, res)

@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from detector import detect, water_edge
+from detector import detect, mirror
 from detector.curve import viterbi_truncated_l1
 from detector.hypotheses import drop_to_water, lift_deep_stretch
 from detector.mirror import mirror_line, mirror_ncc, mirror_ncc_on, strongest_line
@@ -213,7 +213,7 @@ def test_a_dark_calm_bank_stays_calm(monkeypatch):
     wl = detect(sc.image, "water-edge")
     assert wl.ok and wl.model["calm"] and wl.model["mirror_row_ncc"] > 0.45
     assert np.mean(np.abs(wl.y - sc.waterline)) < 0.5
-    monkeypatch.setattr(water_edge, "MIRROR_FLOOR_LINE", water_edge.MIRROR_FLOOR)
+    monkeypatch.setattr(mirror, "MIRROR_FLOOR_LINE", mirror.MIRROR_FLOOR)
     assert not detect(sc.image, "water-edge").model["calm"]
 
 
@@ -339,7 +339,8 @@ def land_under_path_case(wall_cols: slice, wall_l: float, wall_anisotropy: float
     "wall_l, wall_anisotropy, dropped",
     [
         (10.0, 1.0, True),  # dark and without streaks: a wall, bank or hull
-        (60.0, 1.0, False),  # brighter than the water below: far water at a grazing angle
+        (60.0, 5.0, False),  # brighter, half as streaked: far water at a grazing angle
+        (60.0, 1.0, True),  # brighter but without streaks: a sunlit crown or wall
         (10.0, 10.0, False),  # dark but streaked: far water mirroring a dark bank
     ],
 )
@@ -373,6 +374,30 @@ def test_a_path_drops_only_where_the_land_is():
     out, n = drop_to_water(feats, path, WaterEdgeParams(), lambda **k: (other, 1.0, None))
     assert np.all(out[:45] == 30) and np.all(out[56:] == 15)
     assert 45 <= n <= 55
+
+
+def test_a_stretch_on_top_of_a_sunlit_crown_drops_alone():
+    # columns 80-99: the path runs along a crown's top (row 3), 12 rows above the rest
+    # (median 15, band 4: more than 2 bands). The crown is brighter than the water but
+    # bare of streaks. Over the whole path the two bands under it are mostly water, so
+    # only the stretch is examined, with land seeds under the path there alone
+    feats, path = land_under_path_case(slice(80, 100), 45.0, 0.5)
+    feats[3:15, 80:, 0], feats[3:15, 80:, 4] = 45.0, 0.5
+    path[80:] = 3
+    other = np.where(np.arange(100) < 80, 27, 15)
+    calls = []
+
+    def second(**options):
+        calls.append(options)
+        return other, 1.0, None
+
+    out, n = drop_to_water(feats, path, WaterEdgeParams(), second)
+    assert len(calls) == 1 and np.array_equal(calls[0]["under_cols"], np.arange(100) >= 80)
+    assert n == 20 and np.all(out == 15)
+    # with bare rows not taken for land (bare_anisotropy 0), a crown brighter than the
+    # water stays: it might be far water at a grazing angle
+    kept = drop_to_water(feats, path, WaterEdgeParams(bare_anisotropy=0.0), second)
+    assert kept[1] == 0 and np.array_equal(kept[0], path)
 
 
 def test_follows_a_hull_down_to_the_water():
@@ -411,7 +436,7 @@ def test_params_are_checked():
         WaterEdgeParams(mirror_cols=0.5)
     with pytest.raises(ValueError, match="land_window"):
         WaterEdgeParams(land_window=0.0)
-    with pytest.raises(ValueError, match="land_anisotropy and land_darker"):
+    with pytest.raises(ValueError, match="land_anisotropy, land_darker and bare_anisotropy"):
         WaterEdgeParams(land_darker=-1.0)
 
 
