@@ -7,8 +7,9 @@ neither seed band showed is learned as water (the path runs along its top). Each
 here runs steps 2-5 again under another assumption and keeps the second path only where
 the texture and brightness of the rows it moves say the assumption holds:
 
-* :func:`lift_deep_stretch` (5b): land seeds from the top of the frame only; the rows
-  given back to the water must be streaked like the water below.
+* :func:`lift_deep_stretch` (5b): land seeds from the top of the frame only, or else
+  water seeds from the rows just above the stretch; the rows given back to the water
+  must be streaked like the water below (and, for the second kind, not darker).
 * :func:`drop_to_water` (5c): the two bands under the path taken as land; the rows given
   to the land must be less streaked and darker than the water below, or show almost none
   of its streaks. Far water, seen at
@@ -42,8 +43,9 @@ def lift_deep_stretch(
         The chop path of steps 2-5 (working rows).
     p : WaterEdgeParams
     hypothesis : callable
-        Steps 2-5 on chop with keyword options (``top_land=True`` here): ``(path,
-        strength, ratio)``, or a string saying why there is none.
+        Steps 2-5 on chop with keyword options (``top_land=True``, then ``over=path,
+        over_cols=deep`` here): ``(path, strength, ratio)``, or a string saying why
+        there is none.
     """
     if p.deep_bands <= 0:
         return path, 0
@@ -53,9 +55,25 @@ def lift_deep_stretch(
     deep = path > level + p.deep_bands * band
     if not deep.any() or deep.all():
         return path, 0
-    res = hypothesis(top_land=True)
+    out = _lift_with(feats, path, p, hypothesis(top_land=True), deep, level)
+    if out[1]:
+        return out
+    # where the re-fits alone do not reach the shore: the rows just above the stretch
+    # taught as water. Whatever lies there becomes water by construction (a hull's lower
+    # strip too), so the rows taken back must also not be darker than the water below:
+    # far water is at least as bright as near water unless it mirrors something dark
+    res = hypothesis(over=path, over_cols=deep)
+    return _lift_with(feats, path, p, res, deep, level, darker=p.land_darker)
+
+
+def _lift_with(
+    feats, path, p, res, deep, level: float, darker: float | None = None
+) -> tuple[np.ndarray, int]:
+    """:func:`lift_deep_stretch`'s checks of one second hypothesis ``res``."""
     if isinstance(res, str):
         return path, 0
+    rows = feats.shape[0]
+    band = band_rows(p.band_frac, rows)
     other = res[0]
     # the second hypothesis must confirm the rest of the line, or it changed the models
     # everywhere (a dark bank taken for water once its pixels are no land seeds)
@@ -73,6 +91,9 @@ def lift_deep_stretch(
     streaks = float(np.median(feats[..., 4][below]))
     if streaks <= 0 or np.median(feats[..., 4][between]) < p.deep_anisotropy * streaks:
         return path, 0
+    if darker is not None:
+        if _median_feature(feats, 0, between) < _median_feature(feats, 0, below) - darker:
+            return path, 0
     out = path.copy()
     out[lift] = lifted[lift]
     return out, int(lift.sum())

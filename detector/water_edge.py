@@ -50,6 +50,9 @@ Steps (all windows scale with the image: features are computed on a copy
    is taken (no higher than one band above the median), if it agrees with the first
    on ``deep_agreement`` of the other columns and the rows it gives back to the water
    are streaked along the rows like the water below (anisotropy, ``deep_anisotropy``).
+   If not, the same with the two bands above the stretch as water seeds and the path
+   kept a band above it there; its rows must also be no more than ``land_darker`` L*
+   darker than the water below.
 
    5c. **A path on top of land** (chop only): a wall, bank or hull between the water
    and the sky that neither seed band shows may be taken for water, and the path then
@@ -195,7 +198,8 @@ class WaterEdgeParams:
         run the test, the land's rows are at 0.09-0.66 of the water's, the far water of
         right paths at 0.84 and more; 0.65-0.8 make the same decisions).
     land_darker : float
-        Step 5c: and darker than the water below by this many L* units. 3 (walls, banks
+        Step 5c: and darker than the water below by this many L* units (step 5b's second
+        kind of hypothesis refuses rows this much darker). 3 (walls, banks
         and hulls 5-18 darker; far water 0.3-5 brighter; 1-5 make the same decisions).
     bare_anisotropy : float
         Step 5c: rows with less than this share of the water's anisotropy are land
@@ -285,6 +289,8 @@ def _hypothesis(
     top_land=False,
     under=None,
     under_cols=None,
+    over=None,
+    over_cols=None,
 ):
     """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
 
@@ -292,7 +298,8 @@ def _hypothesis(
     ``top_land`` the re-fits take their land seeds from the top seed band only (step 5b).
     With ``under`` (a path, chop only) the first fit also takes the two bands under that
     path as land, and the path stays at least a band below it (step 5c); with
-    ``under_cols`` only in those columns.
+    ``under_cols`` only in those columns. ``over`` and ``over_cols`` do the same with
+    the two bands above as water seeds, the path kept a band above (step 5b).
     """
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
@@ -311,6 +318,11 @@ def _hypothesis(
         under_cols = np.ones(cols, bool) if under_cols is None else under_cols
         extra = (row_idx >= top) & (row_idx < top + 2 * band) & under_cols
         land = (land | extra) & ~water
+    if over is not None:
+        low = over[None, :] - margin
+        over_cols = np.ones(cols, bool) if over_cols is None else over_cols
+        extra = (row_idx < low) & (row_idx >= low - 2 * band) & over_cols
+        water = (water | extra) & ~land
     # the mirror's share of the evidence, the same in every pass; on calm water the path
     # is also kept in a corridor around the mirror line
     if calm:
@@ -327,6 +339,9 @@ def _hypothesis(
             evidence = np.where(outside, evidence - 1e3 * unit, evidence)
         if under is not None:
             banned = (bound_idx < under[None, :] + band) & under_cols
+            evidence = np.where(banned, evidence - 1e3 * unit, evidence)
+        if over is not None:
+            banned = (bound_idx > over[None, :] - band) & over_cols
             evidence = np.where(banned, evidence - 1e3 * unit, evidence)
         path = viterbi_truncated_l1(-evidence, p.lam * unit / 10.0, p.jump * unit)
         water = row_idx >= path[None, :] + margin

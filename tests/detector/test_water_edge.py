@@ -315,12 +315,35 @@ def test_a_stretch_locked_deep_in_the_water_is_taken_back(between, other_rest, l
         return other, 1.0, None
 
     out, n = lift_deep_stretch(feats, path, WaterEdgeParams(), second)
-    assert calls == [{"top_land": True}]
+    # a refused lift tries the second kind of hypothesis (water seeds above the stretch)
+    assert calls[0] == {"top_land": True} and len(calls) == (1 if lifted else 2)
+    if not lifted:
+        assert calls[1]["over"] is path
+        assert np.array_equal(calls[1]["over_cols"], np.arange(100) < 30)
     assert n == lifted
     expected = np.where(np.arange(100) < 30, 18, 20) if lifted else path
     assert np.array_equal(out, expected)
     off = lift_deep_stretch(feats, path, WaterEdgeParams(deep_bands=0), second)
     assert off[1] == 0 and np.array_equal(off[0], path)
+
+
+@pytest.mark.parametrize("between_l, lifted", [(0.0, 30), (-10.0, 0)])
+def test_a_deep_stretch_is_taken_back_by_water_seeds_above_it(between_l, lifted):
+    # the re-fits with land seeds from the top band alone stay in the chop (they give
+    # the same path back); with the rows just above the stretch taught as water the path
+    # reaches row 18. Those rows are streaked like the water below; taken back unless
+    # they are darker than it (a hull's lower strip, which such seeds make water too)
+    feats, path = deep_stretch_case(9.0)
+    feats[21:40, :30, 0] = between_l
+    lifted_path = path.copy()
+    lifted_path[:30] = 18
+
+    def second(**options):
+        return (path if "top_land" in options else lifted_path), 1.0, None
+
+    out, n = lift_deep_stretch(feats, path, WaterEdgeParams(), second)
+    assert n == lifted
+    assert np.array_equal(out, lifted_path if lifted else path)
 
 
 def land_under_path_case(wall_cols: slice, wall_l: float, wall_anisotropy: float):
