@@ -73,7 +73,12 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXAMPLES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("images", nargs="*", metavar="IMAGE", help="8-bit RGB image files (PNG, ...)")
+    p.add_argument(
+        "images",
+        nargs="*",
+        metavar="IMAGE",
+        help="8-bit image files (PNG, JPEG, ...; grey is repeated, alpha dropped)",
+    )
     p.add_argument("--method", default="wei2018", help="detector name (default: wei2018)")
     p.add_argument(
         "--param",
@@ -103,7 +108,11 @@ def parse_params(items: list[str]) -> dict[str, Any]:
 
 
 def read_rgb(path: str) -> np.ndarray:
-    """Read an 8-bit RGB image file as ``(H, W, 3)`` uint8 RGB; ``UsageError`` otherwise."""
+    """Read an 8-bit image file as ``(H, W, 3)`` uint8 RGB; ``UsageError`` otherwise.
+
+    Grey is repeated into three channels and an alpha channel dropped, as
+    ``waterline-eval`` reads its images (:func:`realdata.layouts.read_rgb`).
+    """
     try:
         check_image_file(path)
         img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
@@ -116,8 +125,10 @@ def read_rgb(path: str) -> np.ndarray:
     if img.dtype != np.uint8:
         raise UsageError(f"{path!r} has {img.dtype} samples; expected 8-bit")
     channels = 1 if img.ndim == 2 else img.shape[2]
-    if channels != 3:
-        raise UsageError(f"{path!r} has {channels} channel(s); expected 3 (RGB)")
+    if channels not in (1, 3, 4):
+        raise UsageError(f"{path!r} has {channels} channel(s); expected grey, RGB or RGBA")
+    if channels == 1:
+        img = np.repeat(img.reshape(img.shape[0], img.shape[1], 1), 3, axis=2)
     h, w = img.shape[:2]
     if h < MIN_SIZE or w < MIN_SIZE:
         raise UsageError(f"{path!r} is {w}x{h}; detectors need at least {MIN_SIZE}x{MIN_SIZE}")
@@ -125,7 +136,7 @@ def read_rgb(path: str) -> np.ndarray:
         check_pixels(w, h, repr(path))
     except ImageLimitError as err:
         raise UsageError(str(err)) from None
-    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    return cv2.cvtColor(np.ascontiguousarray(img[..., :3]), cv2.COLOR_BGR2RGB)
 
 
 def overlay_names(paths: list[str], method: str) -> list[str]:

@@ -100,18 +100,29 @@ def test_usage_errors_exit_2(capsys, frame, argv, message):
     assert err.startswith("detect-waterline: error: ")
 
 
+def test_grey_and_rgba_files_are_read_as_waterline_eval_reads_them(tmp_path, capsys, scene):
+    # grey repeated into three channels, alpha dropped: the same rows as the RGB image
+    grey = cv2.cvtColor(scene.image, cv2.COLOR_RGB2GRAY)
+    grey_path = tmp_path / "grey.png"
+    assert cv2.imwrite(str(grey_path), grey)
+    grey_rgb = write_rgb(tmp_path / "grey_rgb.png", np.repeat(grey[..., None], 3, axis=2))
+    rgba_path = tmp_path / "rgba.png"
+    assert cv2.imwrite(str(rgba_path), cv2.cvtColor(scene.image, cv2.COLOR_RGB2BGRA))
+    rgb_path = write_rgb(tmp_path / "rgb.png", scene.image)
+    rows = {}
+    for path in (grey_path, grey_rgb, rgba_path, rgb_path):
+        rc, out, err = run_cli(capsys, str(path), "--method", "line-global", "--json", "-")
+        assert rc == 0 and err == ""
+        rows[path] = json.loads(out)["y"]
+    assert rows[grey_path] == rows[grey_rgb] and rows[rgba_path] == rows[rgb_path]
+
+
 def test_bad_files_exit_2(tmp_path, capsys, frame):
-    gray = tmp_path / "gray.png"
-    cv2.imwrite(str(gray), np.zeros((32, 32), np.uint8))
-    rgba = tmp_path / "rgba.png"
-    cv2.imwrite(str(rgba), np.zeros((32, 32, 4), np.uint8))
     junk = tmp_path / "junk.png"
     junk.write_text("not a png")
     deep = tmp_path / "deep.png"
     cv2.imwrite(str(deep), np.zeros((32, 32, 3), np.uint16))
     for path, message in [
-        (gray, "1 channel(s); expected 3"),
-        (rgba, "4 channel(s); expected 3"),
         (junk, "not an image"),
         (deep, "expected 8-bit"),
     ]:
