@@ -121,6 +121,12 @@ def _unlike_water(feats: np.ndarray, region, water, anisotropy: float, darker: f
     )
 
 
+def _bare(feats: np.ndarray, region, water, share: float) -> bool:
+    """Does ``region`` show less than ``share`` of the streaks (anisotropy) of ``water``?"""
+    streaks = _median_feature(feats, 4, water)
+    return streaks > 0 and _median_feature(feats, 4, region) < share * streaks
+
+
 def drop_to_water(
     feats: np.ndarray, path: np.ndarray, p, hypothesis: Callable
 ) -> tuple[np.ndarray, int]:
@@ -155,12 +161,11 @@ def _drop_where(feats, path, p, hypothesis: Callable, columns) -> tuple[np.ndarr
     where = np.ones(cols, bool) if columns is None else columns
     top = path[None, :] + max(1, band // 2)
     # a cheap test first: the two bands under the path are darker and less streaked than
-    # the water at the bottom of the frame
-    under = (row_idx >= top) & (row_idx < top + 2 * band) & (row_idx < rows - seed)
+    # the water at the bottom of the frame, or bare of its streaks
+    under = (row_idx >= top) & (row_idx < top + 2 * band) & (row_idx < rows - seed) & where
     bottom = np.broadcast_to(row_idx >= rows - seed, (rows, cols))
-    bare = p.bare_anisotropy * _median_feature(feats, 4, bottom)
-    if not _unlike_water(feats, under & where, bottom, 1.0, 0.0):
-        if not _median_feature(feats, 4, under & where) < bare:
+    if not _unlike_water(feats, under, bottom, 1.0, 0.0):
+        if not _bare(feats, under, bottom, p.bare_anisotropy):
             return path, 0
     res = hypothesis(under=path) if columns is None else hypothesis(under=path, under_cols=where)
     if isinstance(res, str) or res[1] < p.min_evidence:
@@ -170,7 +175,7 @@ def _drop_where(feats, path, p, hypothesis: Callable, columns) -> tuple[np.ndarr
     below = row_idx >= other[None, :] + band
     # rows that show almost none of the water's streaks are land however bright they are
     # (a sunlit crown); otherwise they must be darker too (far water may lose its streaks)
-    bare = _median_feature(feats, 4, between) < p.bare_anisotropy * _median_feature(feats, 4, below)
+    bare = _bare(feats, between, below, p.bare_anisotropy)
     if not bare and not _unlike_water(feats, between, below, p.land_anisotropy, p.land_darker):
         return path, 0
     # only where the land lies: the rows between the two paths, in a window of columns,
