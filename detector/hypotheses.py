@@ -104,27 +104,33 @@ def _median_feature(feats: np.ndarray, k: int, mask: np.ndarray) -> float:
     return float(np.median(feats[..., k][mask])) if mask.any() else float("nan")
 
 
-def _unlike_water(feats: np.ndarray, region, water, anisotropy: float, darker: float) -> bool:
-    """Is ``region`` less streaked than ``anisotropy`` times ``water`` and ``darker`` L* darker?
+def _medians(feats: np.ndarray, region, water) -> tuple[float, float, float, float]:
+    """Median anisotropy and L* of ``region`` and of ``water``: ``(a_r, a_w, l_r, l_w)``."""
+    return (
+        _median_feature(feats, 4, region),
+        _median_feature(feats, 4, water),
+        _median_feature(feats, 0, region),
+        _median_feature(feats, 0, water),
+    )
+
+
+def _unlike_water(m: tuple[float, float, float, float], anisotropy: float, darker: float) -> bool:
+    """Is the region of ``m`` (:func:`_medians`) less streaked than ``anisotropy`` times the
+    water and ``darker`` L* darker?
 
     Far water, seen at a grazing angle, is at least as bright as near water (its Fresnel
     reflectance is higher) unless it mirrors something dark, and then it is still
     streaked by the waves; a bank, wall or hull above the water is neither.
     """
-    streaks = _median_feature(feats, 4, water)
-    if not streaks > 0:
-        return False
-    less_streaked = _median_feature(feats, 4, region) < anisotropy * streaks
-    return (
-        less_streaked
-        and _median_feature(feats, 0, region) < _median_feature(feats, 0, water) - darker
-    )
+    a_r, a_w, l_r, l_w = m
+    return a_w > 0 and a_r < anisotropy * a_w and l_r < l_w - darker
 
 
-def _bare(feats: np.ndarray, region, water, share: float) -> bool:
-    """Does ``region`` show less than ``share`` of the streaks (anisotropy) of ``water``?"""
-    streaks = _median_feature(feats, 4, water)
-    return streaks > 0 and _median_feature(feats, 4, region) < share * streaks
+def _bare(m: tuple[float, float, float, float], share: float) -> bool:
+    """Does the region of ``m`` (:func:`_medians`) show less than ``share`` of the water's
+    streaks (anisotropy)?"""
+    a_r, a_w = m[0], m[1]
+    return a_w > 0 and a_r < share * a_w
 
 
 def drop_to_water(
@@ -164,9 +170,9 @@ def _drop_where(feats, path, p, hypothesis: Callable, columns) -> tuple[np.ndarr
     # the water at the bottom of the frame, or bare of its streaks
     under = (row_idx >= top) & (row_idx < top + 2 * band) & (row_idx < rows - seed) & where
     bottom = np.broadcast_to(row_idx >= rows - seed, (rows, cols))
-    if not _unlike_water(feats, under, bottom, 1.0, 0.0):
-        if not _bare(feats, under, bottom, p.bare_anisotropy):
-            return path, 0
+    m = _medians(feats, under, bottom)
+    if not _unlike_water(m, 1.0, 0.0) and not _bare(m, p.bare_anisotropy):
+        return path, 0
     res = hypothesis(under=path) if columns is None else hypothesis(under=path, under_cols=where)
     if isinstance(res, str) or res[1] < p.min_evidence:
         return path, 0
@@ -175,8 +181,9 @@ def _drop_where(feats, path, p, hypothesis: Callable, columns) -> tuple[np.ndarr
     below = row_idx >= other[None, :] + band
     # rows that show almost none of the water's streaks are land however bright they are
     # (a sunlit crown); otherwise they must be darker too (far water may lose its streaks)
-    bare = _bare(feats, between, below, p.bare_anisotropy)
-    if not bare and not _unlike_water(feats, between, below, p.land_anisotropy, p.land_darker):
+    m = _medians(feats, between, below)
+    bare = _bare(m, p.bare_anisotropy)
+    if not bare and not _unlike_water(m, p.land_anisotropy, p.land_darker):
         return path, 0
     # only where the land lies: the rows between the two paths, in a window of columns,
     # must be darker than the water below on their own (the second path runs a band or

@@ -275,11 +275,6 @@ class WaterEdgeParams:
             raise ValueError("n_water, n_land and n_iter must be >= 1")
 
 
-def _band_rows(p: WaterEdgeParams, rows: int) -> int:
-    """Rows per side of the band evidence on a working copy ``rows`` tall."""
-    return band_rows(p.band_frac, rows)
-
-
 def _hypothesis(
     feats: np.ndarray,
     ncc: np.ndarray,
@@ -304,7 +299,7 @@ def _hypothesis(
     rows, cols = feats.shape[:2]
     row_idx = np.arange(rows)[:, None]
     bound_idx = np.arange(rows + 1)[:, None]
-    band = _band_rows(p, rows)
+    band = band_rows(p.band_frac, rows)
     seed = max(1, int(round(p.seed_frac * rows)))
     if calm:
         water = np.broadcast_to(row_idx >= line[None, :] + band, (rows, cols))
