@@ -115,6 +115,26 @@ def jsonable(value: Any) -> Any:
     return value
 
 
+def rgb_from_decoded(img: np.ndarray) -> np.ndarray:
+    """OpenCV's decoded ``(H, W)`` grey, ``(H, W, 3)`` BGR or ``(H, W, 4)`` BGRA as RGB.
+
+    Grey is repeated into the three channels and alpha dropped: how ``detect-waterline``
+    and ``waterline-eval`` read their files (each checks the depth and size itself).
+
+    Examples
+    --------
+    >>> rgb_from_decoded(np.array([[[1, 2, 3, 255]]], np.uint8)).tolist()
+    [[[3, 2, 1]]]
+    >>> rgb_from_decoded(np.array([[7]], np.uint8)).tolist()
+    [[[7, 7, 7]]]
+    """
+    if img.ndim == 2:
+        return np.repeat(img[..., None], 3, axis=2)
+    if img.ndim != 3 or img.shape[2] not in (3, 4):
+        raise ValueError(f"expected grey, BGR or BGRA, got shape {img.shape}")
+    return np.ascontiguousarray(img[..., 2::-1])
+
+
 def validate_image(image: Any) -> np.ndarray:
     """Check the detector input contract and return the image unchanged.
 

@@ -32,7 +32,7 @@ import cv2
 import numpy as np
 
 from . import available_methods, get_detector
-from .base import MIN_SIZE, unavailable_reason
+from .base import MIN_SIZE, rgb_from_decoded, unavailable_reason
 from .limits import (
     MAX_IMAGE_BYTES,
     MAX_IMAGE_PIXELS,
@@ -111,7 +111,7 @@ def read_rgb(path: str) -> np.ndarray:
     """Read an 8-bit image file as ``(H, W, 3)`` uint8 RGB; ``UsageError`` otherwise.
 
     Grey is repeated into three channels and an alpha channel dropped, as
-    ``waterline-eval`` reads its images (:func:`realdata.layouts.read_rgb`).
+    ``waterline-eval`` reads its images (:func:`detector.base.rgb_from_decoded`).
     """
     try:
         check_image_file(path)
@@ -127,8 +127,6 @@ def read_rgb(path: str) -> np.ndarray:
     channels = 1 if img.ndim == 2 else img.shape[2]
     if channels not in (1, 3, 4):
         raise UsageError(f"{path!r} has {channels} channel(s); expected grey, RGB or RGBA")
-    if channels == 1:
-        img = np.repeat(img.reshape(img.shape[0], img.shape[1], 1), 3, axis=2)
     h, w = img.shape[:2]
     if h < MIN_SIZE or w < MIN_SIZE:
         raise UsageError(f"{path!r} is {w}x{h}; detectors need at least {MIN_SIZE}x{MIN_SIZE}")
@@ -136,7 +134,7 @@ def read_rgb(path: str) -> np.ndarray:
         check_pixels(w, h, repr(path))
     except ImageLimitError as err:
         raise UsageError(str(err)) from None
-    return cv2.cvtColor(np.ascontiguousarray(img[..., :3]), cv2.COLOR_BGR2RGB)
+    return rgb_from_decoded(img)
 
 
 def overlay_names(paths: list[str], method: str) -> list[str]:

@@ -27,10 +27,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from detector.base import MIN_SIZE, rgb_from_decoded
+
 IMAGE_EXTS = (".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff")
 LAYOUTS = ("mastr", "lars", "generic")
 BAD_KINDS = ("unreadable", "no_mask", "no_image", "size_mismatch", "unknown_values")
-MIN_SIZE = 16
 
 
 class LayoutError(ValueError):
@@ -176,16 +177,14 @@ def read_rgb(path: str) -> np.ndarray:
         raise BadInput("unreadable", f"{path}: cannot be decoded as an image")
     if img.dtype != np.uint8:
         raise BadInput("unreadable", f"{path}: {img.dtype} samples, expected 8-bit")
-    if img.ndim == 2:
-        img = np.repeat(img[..., None], 3, axis=2)
-    elif img.shape[2] not in (3, 4):
+    if img.ndim == 3 and img.shape[2] not in (3, 4):
         raise BadInput("unreadable", f"{path}: {img.shape[2]} channels, expected grey or RGB")
     h, w = img.shape[:2]
     if h < MIN_SIZE or w < MIN_SIZE:
         raise BadInput(
             "unreadable", f"{path}: {w}x{h}, detectors need at least {MIN_SIZE}x{MIN_SIZE}"
         )
-    return np.ascontiguousarray(cv2.cvtColor(img[..., :3], cv2.COLOR_BGR2RGB))
+    return rgb_from_decoded(img)
 
 
 def read_mask(path: str) -> np.ndarray:
