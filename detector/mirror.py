@@ -19,7 +19,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from .curve import uniform_filter1d, vertex_shift
+from .curve import box_mean_nearest, vertex_shift
 
 
 def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float, cols: int = 1) -> np.ndarray:
@@ -107,9 +107,7 @@ def _pair_sums(pairs, shape: tuple[int, ...]) -> list[np.ndarray]:
 def _normalise(sa, sb, saa, sbb, sab, depth: int, floor: float, window: int) -> np.ndarray:
     """NCC from the sums over ``depth`` pairs, pooled over ``window`` columns first."""
     if window > 1:
-        sa, sb, saa, sbb, sab = (
-            uniform_filter1d(s, window | 1, axis=1, mode="nearest") for s in (sa, sb, saa, sbb, sab)
-        )
+        sa, sb, saa, sbb, sab = (box_mean_nearest(s, window | 1) for s in (sa, sb, saa, sbb, sab))
     cov = sab / depth - sa * sb / depth**2
     var_a = saa / depth - (sa / depth) ** 2
     var_b = sbb / depth - (sb / depth) ** 2

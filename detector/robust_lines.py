@@ -54,6 +54,16 @@ def _block_index(yl: np.ndarray, yr: np.ndarray, t_b: np.ndarray, h: int) -> np.
 
 
 @functools.lru_cache(maxsize=2)
+def end_rows(h: int, coarse_step: float) -> np.ndarray:
+    """The grid of line end rows: ``0, coarse_step, ...`` and ``h``, sorted, each once.
+
+    ``np.unique``'s values, without its first call's import of ``numpy.ma`` (~20 ms of
+    a command's start-up).
+    """
+    grid = np.sort(np.append(np.arange(0.0, h, coarse_step), float(h)))
+    return grid[np.append(True, grid[1:] != grid[:-1])]
+
+
 def exhaustive_lines(h: int, w: int, block: int, coarse_step: float):
     """The exhaustive stage's lines and gathers for an ``H x W`` frame: ``(yl, yr, idx)``.
 
@@ -64,7 +74,7 @@ def exhaustive_lines(h: int, w: int, block: int, coarse_step: float):
     1280x720).
     """
     wide = np.arange(0, w, block)[::2]
-    ends = np.unique(np.append(np.arange(0.0, h, coarse_step), float(h)))
+    ends = end_rows(h, coarse_step)
     yl, yr = (g.ravel() for g in np.meshgrid(ends, ends, indexing="ij"))
     t_b = _block_centres(wide, w)
     idx = np.concatenate(
@@ -175,7 +185,7 @@ def _exhaustive_cells(h: int, w: int, block: int, coarse_step: float):
     (or the nearest one inside at the last, narrower cells), within one grid step
     (``<= coarse_step`` px) of every line of the cell at both ends.
     """
-    n = np.unique(np.append(np.arange(0.0, h, coarse_step), float(h))).size
+    n = end_rows(h, coarse_step).size
     i = np.arange(n) // 3  # cell of each end-row index
     nc = int(i[-1]) + 1
     cell = (i[:, None] * nc + i[None, :]).ravel()  # lines are (left index) * n + right index

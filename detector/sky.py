@@ -177,7 +177,8 @@ def _top_components(cand: np.ndarray, min_pixels: float) -> np.ndarray:
 def _top_components_labelled(cand: np.ndarray, min_pixels: float) -> np.ndarray:
     """:func:`_top_components` by labelling every component (many components at the top)."""
     n, comp, stats, _ = cv2.connectedComponentsWithStats(cand.view(np.uint8), connectivity=4)
-    top = np.unique(comp[0][cand[0]])
+    # the labels met in the top row, sorted (np.unique would import numpy.ma, ~20 ms)
+    top = np.flatnonzero(np.bincount(comp[0][cand[0]], minlength=n))
     big = top[stats[top, cv2.CC_STAT_AREA] >= min_pixels]
     keep = np.zeros(n, dtype=bool)
     keep[big] = True

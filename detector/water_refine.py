@@ -256,6 +256,9 @@ def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:
     k = int(round(width_frac * y.shape[0])) | 1
     if k < 3:
         return np.asarray(y, np.float64)
-    from scipy.ndimage import median_filter  # lazy: start-up time
-
-    return median_filter(np.asarray(y, np.float64), size=k, mode="nearest")
+    # the median of each window of k values, the edges repeated (scipy.ndimage's
+    # median_filter with mode="nearest" gives the same values, but importing scipy.ndimage
+    # costs ~0.3 s, more than detect-waterline's whole start-up budget)
+    half = k // 2
+    padded = np.pad(np.asarray(y, np.float64), half, mode="edge")
+    return np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1)

@@ -37,4 +37,8 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
 .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,dask]'
+# The editable install leaves the project's own modules without bytecode, and where
+# Python may not write it (PYTHONDONTWRITEBYTECODE=1) every command would compile them
+# again at each start (~80 ms of detect-waterline's 0.3 s budget): compile them once.
+.venv/bin/python -m compileall -q -j 0 detector scenes render groundtruth sweeps realdata >/dev/null
 echo "install: ok ($(.venv/bin/python -c 'import mitsuba, drjit; print("mitsuba", mitsuba.__version__, "drjit", drjit.__version__)'))"

@@ -167,3 +167,30 @@ def test_start_up_imports_no_scipy():
     code = "import sys, detector.cli; print(any(m.startswith('scipy') for m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize(
+    ("method", "absent"),
+    [("line-robust", ("scipy", "numpy.ma")), ("water-edge", ("scipy",))],
+)
+def test_a_detection_by_the_line_and_the_best_curve_method_imports_no_scipy(method, absent):
+    """Neither the line method nor ``water-edge`` needs scipy for a detection.
+
+    Importing ``scipy.ndimage`` costs ~0.3 s, more than the whole start-up budget of a
+    ``detect-waterline`` call (issue 12), and ``numpy.ma`` (imported by ``np.unique``'s
+    first call) ~20 ms. ``water-edge``'s medians import ``numpy.ma`` anyway.
+    """
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np, detector\n"
+        "rng = np.random.default_rng(0)\n"
+        "img = np.full((72, 176, 3), 120, np.uint8); img[40:] = (40, 70, 90)\n"
+        "img = (img + rng.integers(0, 12, img.shape)).astype(np.uint8)\n"
+        f"wl = detector.detect(img, {method!r})\n"
+        f"print(wl.status, [p for p in {absent!r} if any(m == p or m.startswith(p + '.') "
+        "for m in sys.modules)])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split(maxsplit=1) == ["ok", "[]\n"]

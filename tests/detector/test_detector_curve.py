@@ -67,3 +67,19 @@ def test_smoothness_weight_matters():
     assert rough.model["tv"] > stiff.model["tv"]
     with pytest.raises(ValueError):
         detect(sc.image, "curve", lam=-1.0)
+
+
+@pytest.mark.parametrize("shape", [(257,), (7, 331), (3, 5)])
+def test_box_mean_equals_scipy_uniform_filter1d(shape):
+    """``box_mean_nearest`` gives scipy's values bit for bit, even and oversized windows too."""
+    from scipy.ndimage import uniform_filter1d
+
+    from detector.curve import box_mean_nearest
+
+    rng = np.random.default_rng(shape[-1])
+    x = rng.normal(0.0, 50.0, shape) ** 2
+    for size in (1, 2, 3, 8, 21, shape[-1] + 6):
+        expected = uniform_filter1d(x, size, axis=-1, mode="nearest")
+        np.testing.assert_array_equal(box_mean_nearest(x, size), expected)
+    with pytest.raises(ValueError, match="size must be >= 1"):
+        box_mean_nearest(x, 0)

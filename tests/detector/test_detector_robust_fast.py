@@ -297,3 +297,14 @@ def test_rank_lines_skips_only_lines_that_cannot_come_first(seed):
     assert len(ranked) + len(unscored) == len(lines)
     for _, _, ev in unscored:  # even with s = 1 below the best rank
         assert ev * (1.0 + p.shadow_weight) < ranked[0][0]
+
+
+def test_end_rows_are_the_grid_and_the_bottom_each_once():
+    from detector.robust_lines import end_rows
+
+    assert end_rows(10, 3.0).tolist() == [0.0, 3.0, 6.0, 9.0, 10.0]
+    assert end_rows(8, 4.0).tolist() == [0.0, 4.0, 8.0]
+    for h in range(16, 740, 37):
+        for step in (1.0, 2.5, 4.0, 7.3):
+            grid = np.append(np.arange(0.0, h, step), float(h))
+            np.testing.assert_array_equal(end_rows(h, step), np.unique(grid))

@@ -76,3 +76,24 @@ def test_wide_short_and_tiny_frames_keep_their_precision(shape):
     sc = make_scene(*shape, seed=1, shadow_length=0)
     wl = detect(sc.image, "water-edge")
     assert wl.ok and np.mean(np.abs(wl.y - sc.waterline)) < 1.0
+
+
+def test_running_median_equals_scipy_median_filter_and_keeps_steps():
+    """The numpy running median gives scipy.ndimage.median_filter's values, bit for bit."""
+    from scipy.ndimage import median_filter
+
+    from detector.water_refine import running_median
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        width = int(rng.integers(3, 900))
+        y = rng.normal(100.0, 20.0, width)
+        y[rng.integers(0, width, 4)] = rng.normal(0.0, 300.0, 4)  # spikes
+        frac = float(rng.uniform(0.004, 0.2))
+        k = int(round(frac * width)) | 1
+        expected = median_filter(y, size=k, mode="nearest") if k >= 3 else y
+        np.testing.assert_array_equal(running_median(y, frac), expected)
+    clean = np.r_[np.full(50, 10.0), np.full(50, 30.0)]
+    step = clean.copy()
+    step[20] = 90.0  # a one-column spike goes, the step stays where it is
+    np.testing.assert_array_equal(running_median(step, 0.05), clean)
