@@ -59,7 +59,7 @@ def box_mean_nearest(x: np.ndarray, size: int) -> np.ndarray:
     Examples
     --------
     >>> box_mean_nearest(np.array([0.0, 3.0, 6.0, 3.0]), 3).tolist()
-    [1.0, 3.0, 4.0, 5.0]
+    [1.0, 3.0, 4.0, 4.0]
     """
     if size < 1:
         raise ValueError(f"size must be >= 1, got {size}")
