@@ -141,20 +141,57 @@ def mirror_line(
     inner[-3:] = -np.inf
     peak = np.argmax(inner, axis=0).astype(np.float64)
     width = peak.shape[0]
-    x = np.arange(width) + 0.5
+    a, b = lmeds_line(peak, n_anchors)
+    line = a * (np.arange(width) + 0.5) + b
+    agreement = float(np.mean(np.abs(peak - line) <= tol_rows))
+    on_line = np.clip(np.round(line).astype(np.intp), 0, ncc.shape[0] - 1)
+    strength = float(np.median(ncc[on_line, np.arange(width)]))
+    return a, b, agreement, strength
+
+
+def lmeds_line(
+    rows: np.ndarray, n_anchors: int = 24, x: np.ndarray | None = None
+) -> tuple[float, float]:
+    """Line ``row = a * x + b`` through per-column rows, by least median of residuals.
+
+    Candidates are the lines through two of ``n_anchors`` evenly spaced columns at least
+    an eighth of the width apart (deterministic); the one whose median absolute residual
+    over all columns is smallest wins, so up to half of the columns may be outliers.
+
+    Parameters
+    ----------
+    rows : (W,) ndarray of float
+        A row per column, ``W >= 16``.
+    n_anchors : int
+    x : (W,) ndarray of float, optional
+        The columns' positions; ``j + 0.5`` by default.
+
+    Returns
+    -------
+    a, b : float
+
+    Examples
+    --------
+    >>> rows = 0.5 * (np.arange(40) + 0.5) + 3.0
+    >>> rows[5:15] = 99.0  # a quarter of the columns off the line
+    >>> [round(v, 6) for v in lmeds_line(rows)]
+    [0.5, 3.0]
+    """
+    if rows.ndim != 1 or rows.shape[0] < 16:
+        raise ValueError(f"rows must be (W,) with W >= 16, got {rows.shape}")
+    width = rows.shape[0]
+    x = np.arange(width) + 0.5 if x is None else x
+    if x.shape != rows.shape:
+        raise ValueError(f"x must be {rows.shape}, got {x.shape}")
     anchors = np.linspace(0, width - 1, n_anchors).astype(np.intp)
     i, j = np.meshgrid(anchors, anchors, indexing="ij")
     keep = j > i + width // 8
     i, j = i[keep], j[keep]
-    a = (peak[j] - peak[i]) / (x[j] - x[i])
-    b = peak[i] - a * x[i]
-    resid = np.median(np.abs(peak[None, :] - (a[:, None] * x[None, :] + b[:, None])), axis=1)
+    a = (rows[j] - rows[i]) / (x[j] - x[i])
+    b = rows[i] - a * x[i]
+    resid = np.median(np.abs(rows[None, :] - (a[:, None] * x[None, :] + b[:, None])), axis=1)
     best = int(np.argmin(resid))
-    line = a[best] * x + b[best]
-    agreement = float(np.mean(np.abs(peak - line) <= tol_rows))
-    on_line = np.clip(np.round(line).astype(np.intp), 0, ncc.shape[0] - 1)
-    strength = float(np.median(ncc[on_line, np.arange(width)]))
-    return float(a[best]), float(b[best]), agreement, strength
+    return float(a[best]), float(b[best])
 
 
 def strongest_line(ncc: np.ndarray, lo: int, hi: int, step: int = 2) -> tuple[float, float, float]:

@@ -53,7 +53,6 @@ def _block_index(yl: np.ndarray, yr: np.ndarray, t_b: np.ndarray, h: int) -> np.
     return idx
 
 
-@functools.lru_cache(maxsize=2)
 def end_rows(h: int, coarse_step: float) -> np.ndarray:
     """The grid of line end rows: ``0, coarse_step, ...`` and ``h``, sorted, each once.
 
@@ -64,6 +63,7 @@ def end_rows(h: int, coarse_step: float) -> np.ndarray:
     return grid[np.append(True, grid[1:] != grid[:-1])]
 
 
+@functools.lru_cache(maxsize=2)
 def exhaustive_lines(h: int, w: int, block: int, coarse_step: float):
     """The exhaustive stage's lines and gathers for an ``H x W`` frame: ``(yl, yr, idx)``.
 

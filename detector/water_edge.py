@@ -69,6 +69,10 @@ Steps (all windows scale with the image: features are computed on a copy
    side). Far water seen at a grazing angle is at least as bright as near water (its
    Fresnel reflectance is higher), and where it mirrors a dark bank it is still streaked
    by the waves.
+   5d. **An open horizon** (chop only, :mod:`detector.horizon`): where the sky ends on
+   a straight line that ``line-robust``'s line agrees with, and the path runs through the
+   sea below it (the far band, which mirrors the sky, called not water), the columns
+   more than ``horizon_gap`` below the line take it (after step 7).
 6. **Sub-pixel rows** at full resolution: on calm water the best mirror axis within
    ``refine_radius`` working pixels of the path (:func:`detector.mirror.refine_on_mirror`);
    on chop the water model fitted again, on full-resolution features of a strip around
@@ -95,6 +99,7 @@ import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
+from .horizon import open_horizon
 from .hypotheses import band_rows, drop_to_water, lift_deep_stretch
 from .mirror import calm_water_test, refine_on_mirror
 from .water_model import pixel_features, water_log_ratio
@@ -213,6 +218,11 @@ class WaterEdgeParams:
         excursions narrower than 1.5 % of the width go, narrow objects with them (Lake
         Garda median 4.69 px without, 4.55 / 4.15 / 4.02 / 4.06 at 0.01 / 0.02 / 0.03 /
         0.05; the renders' frames with a good line gain 0.1-0.5 px).
+    horizon_tol, horizon_share, horizon_gap : float
+        Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
+        within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
+        than ``horizon_gap * H`` below it take it (share 0: off). 0.01, 0.85, 0.01 (open
+        sea 0.89-0.98, Garda at most 0.27, straight roofs of city rivers 0.61).
     """
 
     work_width: int = 320
@@ -248,6 +258,9 @@ class WaterEdgeParams:
     land_darker: float = 3.0
     bare_anisotropy: float = 0.3
     land_window: float = 0.1
+    horizon_tol: float = 0.01
+    horizon_share: float = 0.85
+    horizon_gap: float = 0.01
 
     def __post_init__(self) -> None:
         if self.work_width < 32:
@@ -269,6 +282,10 @@ class WaterEdgeParams:
             raise ValueError("land_anisotropy, land_darker and bare_anisotropy must be >= 0")
         if not 0.0 < self.land_window < 0.5:
             raise ValueError(f"land_window must be in (0, 0.5), got {self.land_window}")
+        if not (0.0 <= self.horizon_tol < 0.5 and 0.0 <= self.horizon_gap < 0.5):
+            raise ValueError("horizon_tol and horizon_gap must be in [0, 0.5)")
+        if not 0.0 <= self.horizon_share <= 1.0:
+            raise ValueError(f"horizon_share must be in [0, 1], got {self.horizon_share}")
         if self.chop_mirror_weight < 0:
             raise ValueError(f"chop_mirror_weight must be >= 0, got {self.chop_mirror_weight}")
         if min(self.n_water, self.n_land, self.n_iter) < 1:
@@ -381,6 +398,9 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         else:  # a frame under 24 rows: the colour step near the path, as before
             y = refine_on_contrast(image, y, radius, one)
     y = running_median(y, p.smooth_frac)
+    if not calm:  # step 5d: the sky straight down to a horizon above the path
+        hz = (p.horizon_tol, p.horizon_share, p.horizon_gap, p.land_darker, p.band_frac)
+        y, model["horizon_columns"] = open_horizon(image, y, *hz)
     return found(np.clip(y, 0.0, float(height)), model, {"water_ratio": ratio})
 
 

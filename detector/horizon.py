@@ -1,0 +1,146 @@
+"""``water-edge`` step 5d: an open horizon that the water models cut short.
+
+On open water the far band of the sea, seen at a grazing angle, mirrors the sky and
+loses the waves' streaks (they are below a pixel there). Its colour drifts away from
+that of the near water the models were seeded with, so they call it "not water", and
+the path runs through the sea below it: 9-34 px low on 9 of the 96 open-sea renders of
+the ``open-water`` and ``backlight`` suites. Nothing stands between sky and sea there,
+though: the sky reaches straight down to the horizon, which is the waterline, and
+``line-robust`` finds that line within a pixel (0.2-0.8 px on those frames).
+
+The step takes the horizon where three things hold:
+
+1. **The sky ends on a straight line.** The sky of :func:`detector.sky.sky_mask`
+   (bright, smooth, neutral or bluish, connected to the top border) ends, in at least
+   ``share`` of the columns, within ``tol`` of the height of one line (least median of
+   residuals, :func:`detector.mirror.lmeds_line`). A skyline of trees, buildings or
+   mountains is not straight; a boat or buoy standing on the horizon takes its own
+   columns out of the share.
+2. **``line-robust`` agrees.** Its line lies within ``tol`` of the sky's end in
+   ``share`` of the columns as well (it would rather find a far shore's waterline
+   below a straight skyline, or a glitter field's edge).
+3. **The path is below it**, by more than ``gap`` of the height in the median column.
+4. **What it gives to the water is not darker** than the water under the path (by
+   more than ``darker`` L*): far water seen at a grazing angle is brighter than near
+   water (+1.4 to +15 L* on the frames the step changes), a far flat coast, a
+   breakwater or a low island standing on the horizon is not.
+
+The columns where the path lies more than ``gap`` below the line then take the line's
+rows. A boat or a buoy nearer than the horizon, which meets the water below it, is cut
+at the horizon too (0.2-0.3 px of the median error on the frames it changes): keeping
+the columns where the sky ends above the line would keep the boats, but also the
+columns towards a low sun, where the sky mask stops short of a yellow sky.
+
+On Lake Garda's 87 frames and every other rendered suite, condition 1 never holds
+with condition 2 (shares of at most 0.27 on Garda, 0.61 on the city rivers of
+``paper-figures`` whose roofs are straight, against 0.89-0.98 on the open sea).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .mirror import lmeds_line
+from .sky import sky_bottom, sky_mask
+
+#: Rows by which the sky mask may stop short of a sharp horizon (the smallest tolerance).
+SKY_EDGE_ROWS = 3.0
+
+
+def horizon_share(rows: np.ndarray, line: np.ndarray, tol_rows: float) -> float:
+    """Share of the columns whose ``rows`` lie within ``tol_rows`` of ``line`` (both ``(W,)``)."""
+    if rows.shape != line.shape or rows.ndim != 1:
+        raise ValueError(f"rows and line must both be (W,), got {rows.shape}, {line.shape}")
+    return float(np.mean(np.abs(rows - line) <= tol_rows))
+
+
+def open_horizon(
+    image: np.ndarray,
+    y: np.ndarray,
+    tol: float,
+    share: float,
+    gap: float,
+    darker: float = 3.0,
+    band: float = 0.06,
+) -> tuple[np.ndarray, int]:
+    """Step 5d (module docstring): ``y`` with the horizon where the path runs below it.
+
+    Parameters
+    ----------
+    image : (H, W, 3) uint8 ndarray
+    y : (W,) ndarray
+        The water edge's rows, full resolution.
+    tol, share, gap : float
+        Tolerance of the straight sky end and of ``line-robust``'s agreement with it,
+        fractions of ``H``; the share of columns that must agree; how far below the line
+        the path must lie, fraction of ``H``.
+    darker, band : float
+        The rows taken must not be more than ``darker`` L* darker than the ``2 * band * H``
+        rows of water under the path.
+
+    Returns
+    -------
+    rows : (W,) ndarray
+        ``y``, or the line in the columns where ``y`` lies more than ``gap * H`` below it.
+    n_columns : int
+        How many columns took the line (0: the step did not apply).
+    """
+    height, width = image.shape[:2]
+    if y.shape != (width,):
+        raise ValueError(f"y must be ({width},), got {y.shape}")
+    if width < 16 or share <= 0.0:
+        return y, 0
+    # the sky mask stops up to 2-3 rows above a sharp horizon (its 1 px blur and 3 x 3
+    # Sobel), whatever the frame's size: the tolerance is at least that
+    tol_rows, gap_rows = max(tol * height, SKY_EDGE_ROWS), gap * height
+    band_rows = max(1, int(round(band * height)))
+    bottom = sky_bottom(sky_mask(image)).astype(np.float64)  # 0: no sky in the column
+    # cheap tests first: sky in the columns, the path well below its end, which is
+    # straight (on at most 128 columns, and within twice the tolerance: the least-median
+    # line is drawn through two columns only)
+    if np.mean(bottom > 0) < share or not np.median(y - bottom) > gap_rows - tol_rows:
+        return y, 0
+    x = np.arange(width) + 0.5
+    some = np.linspace(0, width - 1, min(width, 128)).astype(np.intp)
+    a, b = lmeds_line(bottom[some], x=x[some])
+    if horizon_share(bottom, a * x + b, 2.0 * tol_rows) < share:
+        return y, 0
+    from .base import get_detector  # the line method, only where the test got this far
+
+    # its line in every column (it leaves out the columns where the line runs through
+    # what its sky mask holds: a bright band along a sunlit horizon)
+    found = get_detector("line-robust")(image)
+    if found.status != "ok":
+        return y, 0
+    line = found.model["a"] * x + found.model["b"]
+    if horizon_share(bottom, line, tol_rows) < share or not np.median(y - line) > gap_rows:
+        return y, 0
+    # a boat nearer than the horizon, which meets the water below it, is cut at the
+    # horizon too: where the sky ends above the line, a hull and a low sky that the sky
+    # mask calls too yellow (towards a low sun) look the same to this test
+    below = y - line > gap_rows
+    if _darker_than_water(image, line, y, below, band_rows) > darker:
+        return y, 0
+    return np.where(below, line, y), int(below.sum())
+
+
+def _darker_than_water(
+    image: np.ndarray, line: np.ndarray, y: np.ndarray, below: np.ndarray, band_rows: int
+) -> float:
+    """How much darker (L*) the rows between ``line`` and ``y`` are than the water under ``y``.
+
+    Medians over the columns in ``below``: the rows from the line down to the path, and
+    the ``2 * band_rows`` rows under the path (a row left out next to it).
+    """
+    height = image.shape[0]
+    top = int(np.clip(np.floor(line[below].min()), 0, height - 1))
+    bottom = int(np.clip(np.ceil(y[below].max()) + 1 + 2 * band_rows, top + 1, height))
+    rows = image[top:bottom, below].astype(np.float32) / 255.0
+    lightness = cv2.cvtColor(rows, cv2.COLOR_RGB2Lab)[..., 0]
+    r = np.arange(top, bottom)[:, None]
+    taken = (r >= line[below][None, :]) & (r < y[below][None, :])
+    water = (r >= y[below][None, :] + 1) & (r < y[below][None, :] + 1 + 2 * band_rows)
+    if not taken.any() or not water.any():
+        return 0.0
+    return float(np.median(lightness[water]) - np.median(lightness[taken]))

@@ -1,0 +1,99 @@
+"""``water-edge`` step 5d: an open horizon above a far band that the water models refuse."""
+
+import numpy as np
+import pytest
+
+from detector import detect
+from detector.horizon import horizon_share, open_horizon
+from detector.mirror import lmeds_line
+from detector.water_edge import WaterEdgeParams
+
+
+def open_sea(
+    width: int = 352,
+    far=(104, 116, 130),
+    skyline_rows: np.ndarray | None = None,
+    seed: int = 0,
+) -> tuple[np.ndarray, float, float]:
+    """Sky, a smooth far band of sea from the horizon down, streaked near water below it.
+
+    The far band has neither the near water's streaks nor quite its colour (the seas of
+    the ``open-water`` suite: their far band mirrors the sky). Returns the image, the
+    horizon's row and the far band's lower edge. ``skyline_rows`` (``(W,)``) raises a
+    dark shore of those heights above the horizon instead of an open one.
+    """
+    rng = np.random.default_rng(seed)
+    height = int(round(width * 144 / 352))
+    horizon, far_end = round(height * 50 / 144), round(height * 72 / 144)
+    rows = np.arange(height)[:, None, None]
+    sky = np.array([150.0, 172.0, 205.0]) + 10.0 * rows / horizon
+    img = np.broadcast_to(sky, (height, width, 3)).copy()
+    img[horizon:far_end] = far
+    streaks = rng.normal(0, 12, (height - far_end, 1, 1)) * np.ones((1, width, 1))
+    img[far_end:] = np.array([96.0, 110.0, 124.0]) + streaks
+    img[far_end:] += rng.normal(0, 5, (height - far_end, width, 1))
+    if skyline_rows is not None:
+        shore = np.arange(height)[:, None] >= horizon - skyline_rows[None, :]
+        shore &= np.arange(height)[:, None] < horizon
+        img[shore] = (45, 60, 40)
+    img += rng.normal(0, 1.0, img.shape)
+    return np.clip(img, 0, 255).astype(np.uint8), float(horizon), float(far_end)
+
+
+@pytest.mark.parametrize("width", [352, 1280])
+def test_water_edge_takes_the_open_horizon_over_a_far_band(width):
+    """With the step, the waterline is the horizon; without it, the far band's lower edge."""
+    img, horizon, far_end = open_sea(width)
+    wl = detect(img, "water-edge")
+    off = detect(img, "water-edge", horizon_share=0.0)
+    assert wl.status == off.status == "ok"
+    assert not wl.model["calm"] and wl.model["horizon_columns"] == width
+    assert np.median(np.abs(wl.y - horizon)) < 1.0
+    assert np.median(off.y) > horizon + 0.5 * (far_end - horizon)  # what the step mends
+
+
+def test_open_horizon_lifts_only_the_columns_below_it():
+    img, horizon, far_end = open_sea()
+    y = np.full(img.shape[1], far_end)
+    y[:40] = horizon + 0.5  # already at the horizon: kept as it is
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == img.shape[1] - 40
+    np.testing.assert_array_equal(rows[:40], y[:40])
+    assert np.all(np.abs(rows[40:] - horizon) < 1.0)
+
+
+def test_open_horizon_keeps_a_path_that_is_already_there():
+    img, horizon, _ = open_sea()
+    y = np.full(img.shape[1], horizon + 0.4)
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == 0 and rows is y
+
+
+def test_open_horizon_refuses_a_dark_band_and_a_skyline():
+    """A far coast darker than the water, or a shore whose top is not straight, stays land."""
+    dark, _, far_end = open_sea(far=(40, 55, 45))
+    y = np.full(dark.shape[1], far_end)
+    assert open_horizon(dark, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+    rng = np.random.default_rng(4)
+    trees = np.repeat(rng.integers(0, 25, dark.shape[1] // 8), 8).astype(float)
+    shore, _, _ = open_sea(skyline_rows=trees)
+    assert open_horizon(shore, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+
+
+def test_lmeds_line_ignores_a_third_of_outliers_and_takes_positions():
+    x = np.arange(60) + 0.5
+    rows = 0.25 * x + 7.0
+    rows[10:30] = 0.0  # a mast, a gap in the sky
+    assert lmeds_line(rows) == pytest.approx((0.25, 7.0))
+    some = np.arange(0, 60, 3)
+    assert lmeds_line(rows[some], x=x[some]) == pytest.approx((0.25, 7.0))
+    with pytest.raises(ValueError, match="W >= 16"):
+        lmeds_line(rows[:10])
+    assert horizon_share(rows, 0.25 * x + 7.0, 0.5) == pytest.approx(40 / 60)
+
+
+def test_horizon_parameters_are_checked():
+    with pytest.raises(ValueError, match="horizon_share"):
+        WaterEdgeParams(horizon_share=1.5)
+    with pytest.raises(ValueError, match="horizon_tol and horizon_gap"):
+        WaterEdgeParams(horizon_gap=-0.1)
