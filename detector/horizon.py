@@ -3,22 +3,23 @@
 On open water the far band of the sea, seen at a grazing angle, mirrors the sky and
 loses the waves' streaks (they are below a pixel there). Its colour drifts away from
 that of the near water the models were seeded with, so they call it "not water", and
-the path runs through the sea below it: 9-34 px low on 9 of the 96 open-sea renders of
-the ``open-water`` and ``backlight`` suites. Nothing stands between sky and sea there,
-though: the sky reaches straight down to the horizon, which is the waterline, and
-``line-robust`` finds that line within a pixel (0.2-0.8 px on those frames).
+the path runs through the sea below it: 7.5-34 px low on 14 of the 61 open-sea renders
+of the ``open-water`` and ``backlight`` suites. Nothing stands between sky and sea
+there, though: the sky reaches straight down to the horizon, which is the waterline,
+and ``line-robust`` finds that line within a pixel or two (0.2-1.4 px on those frames).
 
-The step takes the horizon where three things hold:
+The step takes the horizon where four things hold:
 
 1. **The sky ends on a straight line.** The sky of :func:`detector.sky.sky_mask`
-   (bright, smooth, neutral or bluish, connected to the top border) ends, in at least
-   ``share`` of the columns, within ``tol`` of the height of one line (least median of
-   residuals, :func:`detector.mirror.lmeds_line`). A skyline of trees, buildings or
-   mountains is not straight; a boat or buoy standing on the horizon takes its own
-   columns out of the share.
-2. **``line-robust`` agrees.** Its line lies within ``tol`` of the sky's end in
-   ``share`` of the columns as well (it would rather find a far shore's waterline
-   below a straight skyline, or a glitter field's edge).
+   (bright, smooth, neutral or bluish, connected to the top border) reaches down in at
+   least ``share`` of the columns and ends there within twice ``tol`` of the height of
+   one line (least median of residuals, :func:`detector.mirror.lmeds_line`). A skyline
+   of trees, buildings or mountains is not straight; a boat or buoy standing on the
+   horizon takes its own columns out of the share.
+2. **``line-robust`` agrees.** Its line lies within ``tol`` of the height (at least
+   :data:`SKY_EDGE_ROWS`) of the sky's end in ``share`` of the columns (it would
+   rather find a far shore's waterline below a straight skyline, or a glitter field's
+   edge).
 3. **The path is below it**, by more than ``gap`` of the height in the median column.
 4. **What it gives to the water is not darker** than the water under the path (by
    more than ``darker`` L*): far water seen at a grazing angle is brighter than near
