@@ -164,7 +164,9 @@ class WaterEdgeParams:
         the calm renders that (a) and (b) miss, marinas with moored boats and city
         rivers, 0.37-0.85).
     mirror_weight : float
-        Weight of the mirror NCC on calm water, in units of ``band * clip``. 2.
+        Weight of the mirror NCC on calm water, in units of ``band * clip``. 2 (3: the
+        medians of ``open-water`` 3.40 -> 2.16 px, default 1.58 -> 1.46, ``sunset``
+        0.165 -> 0.155, but ``haze`` 0.375 -> 0.42 and ``paper-figures`` 9.29 -> 9.31).
     corridor_frac : float
         On calm water the path stays this close to the mirror line. 0.06.
     chop_mirror_weight : float
