@@ -32,9 +32,12 @@ at the horizon too (0.2-0.3 px of the median error on the frames it changes): ke
 the columns where the sky ends above the line would keep the boats, but also the
 columns towards a low sun, where the sky mask stops short of a yellow sky.
 
-On Lake Garda's 87 frames and every other rendered suite, condition 1 never holds
-with condition 2 (shares of at most 0.27 on Garda, 0.61 on the city rivers of
-``paper-figures`` whose roofs are straight, against 0.89-0.98 on the open sea).
+The share of agreeing columns (condition 2) decides: 0.89-0.98 on the open seas the
+step changes; on Lake Garda 0.83 and 0.71 on its two open-horizon frames (708_0, 531_0,
+whose paths are at the horizon already, so nothing changes) and at most 0.27 on the
+others; 0.79 on a city river of ``paper-figures`` whose pale facade the sky mask takes
+for sky down to a straight quay, the closest call, where the step would be wrong
+(18 -> ~48 px).
 """
 
 from __future__ import annotations

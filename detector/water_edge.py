@@ -224,7 +224,8 @@ class WaterEdgeParams:
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
         than ``horizon_gap * H`` below it take it (share 0: off). 0.01, 0.85, 0.01 (open
-        sea 0.89-0.98, Garda at most 0.27, straight roofs of city rivers 0.61).
+        seas 0.89-0.98; Garda's two open horizons 0.71-0.83, its others <= 0.27; a
+        city river's straight quay under a pale facade 0.79).
     """
 
     work_width: int = 320
