@@ -15,7 +15,9 @@ The step takes the horizon where four things hold:
    least ``share`` of the columns and ends there within twice ``tol`` of the height of
    one line (least median of residuals, :func:`detector.mirror.lmeds_line`). A skyline
    of trees, buildings or mountains is not straight; a boat or buoy standing on the
-   horizon takes its own columns out of the share.
+   horizon takes its own columns out of the share. And it has no holes: the mask holds
+   :data:`SKY_FILL` of the pixels above its end (a pale facade that the mask takes for
+   sky leaves its windows out).
 2. **``line-robust`` agrees.** Its line lies within ``tol`` of the height (at least
    :data:`SKY_EDGE_ROWS`) of the sky's end in ``share`` of the columns (it would
    rather find a far shore's waterline below a straight skyline, or a glitter field's
@@ -36,8 +38,8 @@ The share of agreeing columns (condition 2) decides: 0.89-0.98 on the open seas 
 step changes; on Lake Garda 0.83 and 0.71 on its two open-horizon frames (708_0, 531_0,
 whose paths are at the horizon already, so nothing changes) and at most 0.27 on the
 others; 0.79 on a city river of ``paper-figures`` whose pale facade the sky mask takes
-for sky down to a straight quay, the closest call, where the step would be wrong
-(18 -> ~48 px).
+for sky down to a straight quay, where the step would be wrong (18 -> ~48 px): the
+facade's windows leave holes in that "sky", which the fill test refuses.
 """
 
 from __future__ import annotations
@@ -50,6 +52,10 @@ from .sky import sky_bottom, sky_mask
 
 #: Rows by which the sky mask may stop short of a sharp horizon (the smallest tolerance).
 SKY_EDGE_ROWS = 3.0
+#: Least share of the pixels above the sky's end that the sky mask holds: a sky has no
+#: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
+#: sky has its windows (city rivers of ``paper-figures`` 0.38-0.61).
+SKY_FILL = 0.9
 
 
 def horizon_share(rows: np.ndarray, line: np.ndarray, tol_rows: float) -> float:
@@ -99,11 +105,14 @@ def open_horizon(
     # Sobel), whatever the frame's size: the tolerance is at least that
     tol_rows, gap_rows = max(tol * height, SKY_EDGE_ROWS), gap * height
     band_rows = max(1, int(round(band * height)))
-    bottom = sky_bottom(sky_mask(image)).astype(np.float64)  # 0: no sky in the column
-    # cheap tests first: sky in the columns, the path well below its end, which is
-    # straight (on at most 128 columns, and within twice the tolerance: the least-median
-    # line is drawn through two columns only)
+    sky = sky_mask(image)
+    bottom = sky_bottom(sky).astype(np.float64)  # 0: no sky in the column
+    # cheap tests first: sky in the columns, without holes above its end, the path well
+    # below that end, which is straight (on at most 128 columns, and within twice the
+    # tolerance: the least-median line is drawn through two columns only)
     if np.mean(bottom > 0) < share or not np.median(y - bottom) > gap_rows - tol_rows:
+        return y, 0
+    if cv2.countNonZero(sky.view(np.uint8)) < SKY_FILL * bottom.sum():
         return y, 0
     x = np.arange(width) + 0.5
     some = np.linspace(0, width - 1, min(width, 128)).astype(np.intp)

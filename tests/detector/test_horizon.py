@@ -97,3 +97,16 @@ def test_horizon_parameters_are_checked():
         WaterEdgeParams(horizon_share=1.5)
     with pytest.raises(ValueError, match="horizon_tol and horizon_gap"):
         WaterEdgeParams(horizon_gap=-0.1)
+
+
+def test_open_horizon_refuses_a_pale_facade_that_the_sky_mask_takes_for_sky():
+    """A bright, smooth, neutral wall is "sky" to the mask, but its windows leave holes."""
+    img, horizon, far_end = open_sea()
+    y = np.full(img.shape[1], far_end)
+    assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == img.shape[1]
+    facade = img.copy()
+    facade[: int(horizon)] = 200  # pale, neutral, smooth: what the sky mask looks for
+    for top in range(6, int(horizon) - 10, 14):  # rows of dark windows
+        for left in range(4, img.shape[1] - 12, 16):
+            facade[top : top + 8, left : left + 9] = (60, 70, 80)
+    assert open_horizon(facade, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
