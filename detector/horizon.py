@@ -3,21 +3,21 @@
 On open water the far band of the sea, seen at a grazing angle, mirrors the sky and
 loses the waves' streaks (they are below a pixel there). Its colour drifts away from
 that of the near water the models were seeded with, so they call it "not water", and
-the path runs through the sea below it: 7.5-34 px low on 14 of the 61 open-sea renders
+the path runs through the sea below it: 7.5-34 px low on 17 of the 61 open-sea renders
 of the ``open-water`` and ``backlight`` suites. Nothing stands between sky and sea
 there, though: the sky reaches straight down to the horizon, which is the waterline,
 and ``line-robust`` finds that line within a pixel or two (0.2-1.4 px on those frames).
 
 The step takes the horizon where four things hold:
 
-1. **The sky ends on a straight line.** The sky of :func:`detector.sky.sky_mask`
-   (bright, smooth, neutral or bluish, connected to the top border) reaches down in at
-   least ``share`` of the columns and ends there within twice ``tol`` of the height of
-   one line (least median of residuals, :func:`detector.mirror.lmeds_line`). A skyline
-   of trees, buildings or mountains is not straight; a boat or buoy standing on the
-   horizon takes its own columns out of the share. And it has no holes: the mask holds
-   :data:`SKY_FILL` of the pixels above its end (a pale facade that the mask takes for
-   sky leaves its windows out).
+1. **The sky ends on a straight line, and has no holes.** The sky of
+   :func:`detector.sky.sky_mask` (bright, smooth, connected to the top border, and
+   neutral to yellowish: eq. (5) up to :data:`SKY_MAX_CHROMA`) reaches down in at least
+   ``share`` of the columns and ends there within twice ``tol`` of the height of one
+   line (least median of residuals, :func:`detector.mirror.lmeds_line`). A skyline of
+   trees, buildings or mountains is not straight; a boat or buoy standing on the
+   horizon takes its own columns out of the share. The mask holds :data:`SKY_FILL` of
+   the pixels above its end: a pale facade that it takes for sky leaves its windows out.
 2. **``line-robust`` agrees.** Its line lies within ``tol`` of the height (at least
    :data:`SKY_EDGE_ROWS`) of the sky's end in ``share`` of the columns (it would
    rather find a far shore's waterline below a straight skyline, or a glitter field's
@@ -32,17 +32,19 @@ The columns where the path lies more than ``gap`` below the line then take the l
 rows. A boat or a buoy nearer than the horizon, which meets the water below it, is cut
 at the horizon too (0.2-0.3 px of the median error on the frames it changes): keeping
 the columns where the sky ends above the line would keep the boats, but also the
-columns towards a low sun, where the sky mask stops short of a yellow sky.
+columns towards a low sun, where the sky ends higher.
 
-The share of agreeing columns (condition 2) decides: 0.89-0.98 on the open seas the
-step changes; on Lake Garda 0.83 and 0.71 on its two open-horizon frames (708_0, 531_0,
-whose paths are at the horizon already, so nothing changes) and at most 0.27 on the
-others; 0.79 on a city river of ``paper-figures`` whose pale facade the sky mask takes
-for sky down to a straight quay, where the step would be wrong (18 -> ~48 px): the
-facade's windows leave holes in that "sky", which the fill test refuses.
+The share of agreeing columns decides: 0.90-0.98 on the open seas the step changes; on
+Lake Garda 0.83 and 0.71 on its two open-horizon frames (708_0, 531_0, whose paths are
+at the horizon already, so nothing changes) and at most 0.27 on the others; 0.79 on a
+city river of ``paper-figures`` whose pale facade the sky mask takes for sky down to a
+straight quay, where the step would be wrong (18 -> ~48 px): the facade's windows leave
+holes in that "sky" (fill 0.38-0.80 on those rivers, 0.96-1.0 under real skies).
 """
 
 from __future__ import annotations
+
+import math
 
 import cv2
 import numpy as np
@@ -52,6 +54,11 @@ from .sky import sky_bottom, sky_mask
 
 #: Rows by which the sky mask may stop short of a sharp horizon (the smallest tolerance).
 SKY_EDGE_ROWS = 3.0
+#: The sky mask's bound on eq. (5) here: ``log 3``, where ``line-robust`` uses ``log 2``.
+#: A low sun's sky is yellow near the horizon (0.7-1.0), and with ``log 2`` the mask
+#: stops a tenth of the height above it at 3-8 deg of sun; daylit foliage (1.0-1.4)
+#: stays out of a sky that must also end on a straight line without holes.
+SKY_MAX_CHROMA = math.log(3.0)
 #: Least share of the pixels above the sky's end that the sky mask holds: a sky has no
 #: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
 #: sky has its windows (city rivers of ``paper-figures`` 0.38-0.61).
@@ -105,7 +112,7 @@ def open_horizon(
     # Sobel), whatever the frame's size: the tolerance is at least that
     tol_rows, gap_rows = max(tol * height, SKY_EDGE_ROWS), gap * height
     band_rows = max(1, int(round(band * height)))
-    sky = sky_mask(image)
+    sky = sky_mask(image, max_chroma=SKY_MAX_CHROMA)
     bottom = sky_bottom(sky).astype(np.float64)  # 0: no sky in the column
     # cheap tests first: sky in the columns, without holes above its end, the path well
     # below that end, which is straight (on at most 128 columns, and within twice the

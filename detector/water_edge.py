@@ -165,8 +165,9 @@ class WaterEdgeParams:
         rivers, 0.37-0.85).
     mirror_weight : float
         Weight of the mirror NCC on calm water, in units of ``band * clip``. 2 (3: the
-        medians of ``open-water`` 3.40 -> 2.16 px, default 1.58 -> 1.46, ``sunset``
-        0.165 -> 0.155, but ``haze`` 0.375 -> 0.42 and ``paper-figures`` 9.29 -> 9.31).
+        medians of ``open-water`` 3.40 -> 2.16 px before step 5d's looser sky bound,
+        default 1.58 -> 1.46, ``sunset`` 0.165 -> 0.155, but ``haze`` 0.375 -> 0.42 and
+        ``paper-figures`` 9.29 -> 9.31).
     corridor_frac : float
         On calm water the path stays this close to the mirror line. 0.06.
     chop_mirror_weight : float
@@ -224,8 +225,8 @@ class WaterEdgeParams:
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
         than ``horizon_gap * H`` below it take it (share 0: off). 0.01, 0.85, 0.01 (open
-        seas 0.89-0.98; Garda's two open horizons 0.71-0.83, its others <= 0.27; a
-        city river's straight quay under a pale facade 0.79).
+        seas 0.90-0.98; Garda's two open horizons 0.71-0.83, its others <= 0.27; a
+        city river's straight quay under a pale facade 0.79, refused for its windows).
     """
 
     work_width: int = 320

@@ -110,3 +110,20 @@ def test_open_horizon_refuses_a_pale_facade_that_the_sky_mask_takes_for_sky():
         for left in range(4, img.shape[1] - 12, 16):
             facade[top : top + 8, left : left + 9] = (60, 70, 80)
     assert open_horizon(facade, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+
+
+def test_open_horizon_under_a_low_suns_yellow_sky(monkeypatch):
+    """A yellow band of sky above the horizon (eq. 5 ~1.0) is still sky to the step."""
+    import detector.horizon as horizon_module
+
+    img, horizon, far_end = open_sea()
+    low = int(horizon) - 18
+    ramp = np.linspace(0.0, 1.0, int(horizon) - low)[:, None, None]
+    yellow = np.array([205.0, 175.0, 112.0])  # (R + 20)(G + 15) / (B + 11)^2 ~ 2.8
+    img[low : int(horizon)] = ((1 - ramp) * img[low - 1] + ramp * yellow).astype(np.uint8)
+    y = np.full(img.shape[1], far_end)
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == img.shape[1] and np.all(np.abs(rows - horizon) < 1.0)
+    # with line-robust's own bound (log 2) the mask stops at the yellow band
+    monkeypatch.setattr(horizon_module, "SKY_MAX_CHROMA", np.log(2.0))
+    assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
