@@ -55,13 +55,14 @@ from .sky import sky_bottom, sky_mask
 #: Rows by which the sky mask may stop short of a sharp horizon (the smallest tolerance).
 SKY_EDGE_ROWS = 3.0
 #: The sky mask's bound on eq. (5) here: ``log 3``, where ``line-robust`` uses ``log 2``.
-#: A low sun's sky is yellow near the horizon (0.7-1.0), and with ``log 2`` the mask
-#: stops a tenth of the height above it at 3-8 deg of sun; daylit foliage (1.0-1.4)
-#: stays out of a sky that must also end on a straight line without holes.
+#: A low sun's sky is yellow near the horizon (0.69-1.04 in the band that ``log 2``
+#: leaves out on the open seas at 5-8 deg of sun, a tenth of the height), and daylit
+#: foliage (1.0-1.4), which the looser bound may let in, still has to end on a straight
+#: line and leave no holes.
 SKY_MAX_CHROMA = math.log(3.0)
 #: Least share of the pixels above the sky's end that the sky mask holds: a sky has no
 #: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
-#: sky has its windows (city rivers of ``paper-figures`` 0.38-0.61).
+#: sky has its windows (city rivers of ``paper-figures`` 0.38-0.80).
 SKY_FILL = 0.9
 
 
