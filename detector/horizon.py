@@ -49,7 +49,8 @@ import math
 import cv2
 import numpy as np
 
-from .mirror import lmeds_line
+from .base import get_detector
+from .mirror import lmeds_line, share_within
 from .sky import sky_bottom, sky_mask
 
 #: Rows by which the sky mask may stop short of a sharp horizon (the smallest tolerance).
@@ -64,13 +65,6 @@ SKY_MAX_CHROMA = math.log(3.0)
 #: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
 #: sky has its windows (city rivers of ``paper-figures`` 0.38-0.80).
 SKY_FILL = 0.9
-
-
-def horizon_share(rows: np.ndarray, line: np.ndarray, tol_rows: float) -> float:
-    """Share of the columns whose ``rows`` lie within ``tol_rows`` of ``line`` (both ``(W,)``)."""
-    if rows.shape != line.shape or rows.ndim != 1:
-        raise ValueError(f"rows and line must both be (W,), got {rows.shape}, {line.shape}")
-    return float(np.mean(np.abs(rows - line) <= tol_rows))
 
 
 def open_horizon(
@@ -125,17 +119,16 @@ def open_horizon(
     x = np.arange(width) + 0.5
     some = np.linspace(0, width - 1, min(width, 128)).astype(np.intp)
     a, b = lmeds_line(bottom[some], x=x[some])
-    if horizon_share(bottom, a * x + b, 2.0 * tol_rows) < share:
+    if share_within(bottom, a * x + b, 2.0 * tol_rows) < share:
         return y, 0
-    from .base import get_detector  # the line method, only where the test got this far
-
-    # its line in every column (it leaves out the columns where the line runs through
-    # what its sky mask holds: a bright band along a sunlit horizon)
+    # the line method, only where the tests got this far; its line in every column (it
+    # leaves out the columns where the line runs through what its sky mask holds: a
+    # bright band along a sunlit horizon)
     found = get_detector("line-robust")(image)
     if found.status != "ok":
         return y, 0
     line = found.model["a"] * x + found.model["b"]
-    if horizon_share(bottom, line, tol_rows) < share or not np.median(y - line) > gap_rows:
+    if share_within(bottom, line, tol_rows) < share or not np.median(y - line) > gap_rows:
         return y, 0
     # a boat nearer than the horizon, which meets the water below it, is cut at the
     # horizon too: where the sky ends above the line, a hull and a low sky that the sky

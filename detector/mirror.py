@@ -143,10 +143,17 @@ def mirror_line(
     width = peak.shape[0]
     a, b = lmeds_line(peak, n_anchors)
     line = a * (np.arange(width) + 0.5) + b
-    agreement = float(np.mean(np.abs(peak - line) <= tol_rows))
+    agreement = share_within(peak, line, tol_rows)
     on_line = np.clip(np.round(line).astype(np.intp), 0, ncc.shape[0] - 1)
     strength = float(np.median(ncc[on_line, np.arange(width)]))
     return a, b, agreement, strength
+
+
+def share_within(rows: np.ndarray, line: np.ndarray, tol_rows: float) -> float:
+    """Share of the columns whose ``rows`` lie within ``tol_rows`` of ``line`` (both ``(W,)``)."""
+    if rows.shape != line.shape or rows.ndim != 1:
+        raise ValueError(f"rows and line must both be (W,), got {rows.shape}, {line.shape}")
+    return float(np.mean(np.abs(rows - line) <= tol_rows))
 
 
 def lmeds_line(

@@ -403,8 +403,10 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
             y = refine_on_contrast(image, y, radius, one)
     y = running_median(y, p.smooth_frac)
     if not calm:  # step 5d: the sky straight down to a horizon above the path
-        hz = (p.horizon_tol, p.horizon_share, p.horizon_gap, p.land_darker, p.band_frac)
-        y, model["horizon_columns"] = open_horizon(image, y, *hz)
+        y, model["horizon_columns"] = open_horizon(
+            image, y, p.horizon_tol, p.horizon_share, p.horizon_gap,
+            darker=p.land_darker, band=p.band_frac,
+        )  # fmt: skip
     return found(np.clip(y, 0.0, float(height)), model, {"water_ratio": ratio})
 
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from detector import detect
-from detector.horizon import horizon_share, open_horizon
-from detector.mirror import lmeds_line
+from detector.horizon import open_horizon
+from detector.mirror import lmeds_line, share_within
 from detector.water_edge import WaterEdgeParams
 
 
@@ -89,7 +89,7 @@ def test_lmeds_line_ignores_a_third_of_outliers_and_takes_positions():
     assert lmeds_line(rows[some], x=x[some]) == pytest.approx((0.25, 7.0))
     with pytest.raises(ValueError, match="W >= 16"):
         lmeds_line(rows[:10])
-    assert horizon_share(rows, 0.25 * x + 7.0, 0.5) == pytest.approx(40 / 60)
+    assert share_within(rows, 0.25 * x + 7.0, 0.5) == pytest.approx(40 / 60)
 
 
 def test_horizon_parameters_are_checked():
