@@ -262,6 +262,13 @@ def refine_on_mirror(
     (W,) ndarray
         The NCC maximum per column, refined by a parabola through it and its neighbours.
     """
+    return parabola_peak(*mirror_axis_scores(image, y0, radius, depth, smooth_cols))
+
+
+def mirror_axis_scores(
+    image: np.ndarray, y0: np.ndarray, radius: int, depth: int, smooth_cols: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The NCC of :func:`refine_on_mirror` and its boundary rows, both ``(2 radius + 1, W)``."""
     if y0.shape != (image.shape[1],):
         raise ValueError(f"y0 must be ({image.shape[1]},), got {y0.shape}")
     luma = cv2.cvtColor(image.astype(np.float32) / 255.0, cv2.COLOR_RGB2Lab)[..., 0]
@@ -272,8 +279,7 @@ def refine_on_mirror(
     offsets = np.arange(-radius, radius + 1)
     rows = np.clip(np.round(y0).astype(np.intp), 0, image.shape[0])[None, :] + offsets[:, None]
     cols = np.arange(image.shape[1])[None, :]
-    score = _ncc(padded, rows + pad, cols, depth, 0.5)
-    return parabola_peak(score, rows)
+    return _ncc(padded, rows + pad, cols, depth, 0.5), rows
 
 
 def parabola_peak(score: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -337,6 +343,10 @@ def calm_water_test(luma: np.ndarray, p) -> tuple[np.ndarray, np.ndarray, bool, 
     if not calm and enough and agreement_2d >= p.calm_agreement:
         calm = strength_2d >= p.mirror_min_ncc
         line = a2 * x + b2
+        if calm and p.mirror_2d_evidence:
+            # the evidence sees the reflection where either NCC does: the 2-D one found
+            # this line, the per-column one is sharper at a hull's side
+            ncc = np.maximum(ncc, ncc_2d)
     # (c) the peaks scatter about several axes (a facade's floors, boats before a quay):
     # the line of the largest median 2-D NCC, among lines with full windows on both sides
     pooled = ncc_depth * window >= MIN_LINE_NCC_PIXELS

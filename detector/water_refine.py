@@ -30,7 +30,7 @@ import cv2
 import numpy as np
 
 from .curve import vertex_shift, viterbi_truncated_l1
-from .mirror import parabola_peak
+from .mirror import mirror_axis_scores, parabola_peak
 from .water_model import pixel_features, water_log_ratio
 
 FEATURE_SIGMAS = (0.5, 0.5)  # colour blur and structure-tensor window, image pixels
@@ -212,6 +212,17 @@ def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int
     Columns are box-blurred over 5 pixels first. Shapes as
     :func:`detector.mirror.refine_on_mirror`.
     """
+    return parabola_peak(*contrast_scores(image, y0, radius, band))
+
+
+def contrast_scores(
+    image: np.ndarray, y0: np.ndarray, radius: int, band: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The L*a*b* steps of :func:`refine_on_contrast` and their rows, ``(2 radius + 1, W)``.
+
+    A step is the Euclidean distance of the mean L*a*b* of the ``band`` rows below a
+    boundary from that of the ``band`` rows above it, times ``band``.
+    """
     if y0.shape != (image.shape[1],):
         raise ValueError(f"y0 must be ({image.shape[1]},), got {y0.shape}")
     height, width = image.shape[:2]
@@ -228,7 +239,39 @@ def refine_on_contrast(image: np.ndarray, y0: np.ndarray, radius: int, band: int
     cols = np.arange(width)[None, :]
     below = cum[rows_w + band, cols] - cum[rows_w, cols]
     above = cum[rows_w, cols] - cum[rows_w - band, cols]
-    return parabola_peak(np.linalg.norm(below - above, axis=-1), rows)
+    return np.linalg.norm(below - above, axis=-1), rows
+
+
+def refine_calm(
+    image: np.ndarray,
+    y0: np.ndarray,
+    radius: int,
+    depth: int,
+    band: int,
+    flat_ncc: float,
+    edge_ratio: float,
+) -> np.ndarray:
+    """Sub-pixel rows on calm water: the mirror axis, or the colour step where nothing mirrors.
+
+    Per column, the best mirror axis within ``radius`` rows of ``y0``
+    (:func:`detector.mirror.refine_on_mirror`, ``depth`` rows per side, 5-column blur),
+    except where its NCC stays below ``flat_ncc`` and the largest L*a*b* step in the same
+    rows (``band`` rows per side, :func:`contrast_scores`) is more than ``edge_ratio``
+    times their median step: a uniform hull and its reflection have no structure for
+    the NCC to match, and one clear colour edge where they meet. Shapes as
+    :func:`detector.mirror.refine_on_mirror`.
+    """
+    score, rows = mirror_axis_scores(image, y0, radius, depth, 5)
+    y = parabola_peak(score, rows)
+    flat = score.max(axis=0) < flat_ncc
+    if not flat.any():
+        return y
+    steps, step_rows = contrast_scores(image, y0, radius, band)
+    edge = steps.max(axis=0) > edge_ratio * np.median(steps, axis=0)
+    use = flat & edge
+    if not use.any():
+        return y
+    return np.where(use, parabola_peak(steps, step_rows), y)
 
 
 def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:

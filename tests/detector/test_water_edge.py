@@ -9,10 +9,16 @@ import pytest
 from detector import detect, mirror
 from detector.curve import viterbi_truncated_l1
 from detector.hypotheses import drop_to_water, lift_deep_stretch
-from detector.mirror import mirror_line, mirror_ncc, mirror_ncc_on, strongest_line
+from detector.mirror import (
+    calm_water_test,
+    mirror_line,
+    mirror_ncc,
+    mirror_ncc_on,
+    strongest_line,
+)
 from detector.synthetic import make_reflection_scene, make_scene
 from detector.water_edge import WaterEdgeParams, band_evidence, running_median
-from detector.water_model import fit_mixture, mixture_loglik, water_log_ratio
+from detector.water_model import fit_mixture, mixture_loglik, pixel_features, water_log_ratio
 
 
 def brute_force_path_cost(cost, lam, jump):
@@ -451,6 +457,8 @@ def test_params_are_checked():
         WaterEdgeParams(work_width=8)
     with pytest.raises(ValueError, match="chop_mirror_weight"):
         WaterEdgeParams(chop_mirror_weight=-0.5)
+    with pytest.raises(ValueError, match="flat_edge_ratio >= 1"):
+        WaterEdgeParams(flat_edge_ratio=0.5)
     with pytest.raises(ValueError, match="smooth_frac"):
         WaterEdgeParams(smooth_frac=0.5)
     with pytest.raises(ValueError, match="mirror_xsigma"):
@@ -479,3 +487,80 @@ def test_running_median_removes_spikes_and_keeps_steps():
     assert np.array_equal(running_median(y, 0.0), y)
     with pytest.raises(ValueError, match=r"\(W,\)"):
         running_median(np.zeros((2, 3)), 0.03)
+
+
+def rows_banded_water(seed: int, amp: float = 40.0):
+    """A calm bank (:func:`make_reflection_scene`) whose water carries a row-uniform
+    profile of its own (bands of ~4 rows, ``amp`` gray levels rms): the column profiles
+    below the waterline no longer mirror those above, the row-varying part still does."""
+    sc = make_reflection_scene(288, 704, seed=seed)
+    rng = np.random.default_rng(seed)
+    y = np.arange(288)[:, None] + 0.5
+    profile = cv2.GaussianBlur(rng.normal(0, 1, (288, 1)), (1, 0), sigmaX=0.01, sigmaY=1.5)
+    profile /= profile.std()
+    depth = np.clip((y - sc.waterline[None, :]).astype(int), 0, 287)
+    bands = np.where(y > sc.waterline[None, :], amp * profile[depth, 0], 0.0)
+    return np.clip(sc.image + bands[..., None], 0, 255).astype(np.uint8), sc.waterline
+
+
+def test_water_calm_by_the_2d_test_keeps_its_ncc_in_the_evidence():
+    # the bands put the per-column test's line elsewhere (its 2-D check: NCC 0.00, not
+    # calm by (a)); the 2-D test finds the waterline (agreement 1.0, median NCC 0.81),
+    # where the per-column NCC is only 0.57. The evidence's mirror term is the larger of
+    # the two, so along the line it holds the 2-D test's median; the plain scene, calm by
+    # test (a), keeps the per-column NCC (0.98) either way
+    img, truth = rows_banded_water(3)
+    plain = make_reflection_scene(288, 704, seed=3).image
+    medians = {}
+    for name, image in (("banded", img), ("plain", plain)):
+        feats, scale = pixel_features(image, 320)
+        for on in (True, False):
+            p = WaterEdgeParams(mirror_2d_evidence=on)
+            ncc, line, calm, model = calm_water_test(feats[..., 0], p)
+            assert calm
+            cols = np.arange(ncc.shape[1])
+            truth_work = np.interp((cols + 0.5) / scale, np.arange(704) + 0.5, truth) * scale
+            assert np.median(np.abs(line - truth_work)) < 1.0
+            medians[name, on] = float(np.median(ncc[np.round(line).astype(int), cols]))
+            medians[name, "model"] = model
+    assert medians["banded", "model"]["mirror_row_ncc"] < 0.3  # not calm by test (a)
+    assert medians["banded", True] == pytest.approx(
+        medians["banded", "model"]["mirror_ncc_2d"], abs=1e-6
+    )
+    assert medians["banded", False] < medians["banded", True] - 0.15
+    assert medians["plain", True] == medians["plain", False] > 0.95
+
+
+def calm_bank_with_a_flat_hull(seed: int, drop: float = 8.0):
+    """A calm mirrored bank with a uniform red hull moored in front (columns 300-419):
+    40 rows of hull over 40 rows of its reflection (gain 0.7 plus the water's light),
+    meeting ``drop`` rows below the bank's waterline; both taller than the mirror
+    refinement's 29-row window. Returns the image, the truth and the hull's columns."""
+    sc = make_reflection_scene(288, 704, seed=seed)
+    img = sc.image.astype(float)
+    hull = (np.arange(704) >= 300) & (np.arange(704) < 420)
+    truth = np.where(hull, sc.waterline + drop, sc.waterline)
+    y = np.arange(288)[:, None] + 0.5
+    above = hull & (y < truth) & (y >= truth - 40)
+    below = hull & (y >= truth) & (y < truth + 40)
+    red = np.array([200.0, 60.0, 50.0])
+    img[above] = red
+    img[below] = 0.7 * red + np.array([24.0, 30.0, 30.0])
+    img += np.random.default_rng(seed).normal(0, 2.0, img.shape)
+    return np.clip(img, 0, 255).astype(np.uint8), truth, hull
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_flat_hull_on_calm_water_takes_its_colour_step(seed):
+    # nothing in the hull or its reflection for the mirror NCC to match (median NCC
+    # there ~0): the best axis is noise, 2.4-5.0 px off (measured, drops of 6-10 rows);
+    # the colour step where hull and reflection meet is exact to 0.4 px. The mirrored
+    # bank keeps its mirror axis (0.1 px either way)
+    img, truth, hull = calm_bank_with_a_flat_hull(seed)
+    on = detect(img, "water-edge")
+    off = detect(img, "water-edge", flat_mirror_ncc=-1.0)
+    assert on.model["calm"] and off.model["calm"]
+    err_on, err_off = np.abs(on.y - truth), np.abs(off.y - truth)
+    assert np.median(err_on[hull]) < 0.8 < 2.0 < np.median(err_off[hull])
+    assert np.median(err_on[~hull]) == pytest.approx(np.median(err_off[~hull]), abs=0.02)
+    assert np.median(err_on[~hull]) < 0.3
