@@ -128,10 +128,12 @@ def _hypothesis(
     under_cols=None,
     over=None,
     over_cols=None,
+    corridor=None,
 ):
     """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
 
-    ``strength`` is the path's mean evidence as a share of ``2 * band * clip``. With
+    ``strength`` is the path's mean evidence as a share of ``2 * band * clip``. On calm
+    water the path keeps to ``corridor`` (boundaries, from step 1). With
     ``top_land`` the re-fits take their land seeds from the top seed band only (step 5b).
     With ``under`` (a path, chop only) the first fit also takes the two bands under that
     path as land, and the path stays at least a band below it (step 5c); with
@@ -164,7 +166,9 @@ def _hypothesis(
     # is also kept in a corridor around the mirror line
     if calm:
         mirror_term = p.mirror_weight * unit * ncc
-        outside = np.abs(bound_idx - line[None, :]) > p.corridor_frac * rows
+        if corridor is None:
+            corridor = np.abs(bound_idx - line[None, :]) <= p.corridor_frac * rows
+        outside = ~corridor
     else:
         mirror_term = p.chop_mirror_weight * unit * np.maximum(ncc, 0.0)
     for _ in range(p.n_iter):
@@ -193,8 +197,8 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
     feats, scale = pixel_features(image, min(p.work_width, width))
     rows = feats.shape[0]
-    ncc, line, calm, mirror = calm_water_test(feats[..., 0], p)
-    res = _hypothesis(feats, ncc, line, calm, p)
+    ncc, line, calm, mirror, corridor = calm_water_test(feats[..., 0], p)
+    res = _hypothesis(feats, ncc, line, calm, p, corridor=corridor)
     if isinstance(res, str):
         return not_found(width, res)
     path, strength, ratio = res

@@ -73,6 +73,12 @@ class WaterEdgeParams:
         ``paper-figures`` 9.29 -> 9.31).
     corridor_frac : float
         On calm water the path stays this close to the mirror line. 0.06.
+    corridor_reach : float
+        On calm water, a column may also go below that corridor, down to an object's own
+        mirror axis within this fraction of ``h`` under the line, where both NCCs
+        confirm it (:func:`detector.mirror.mirror_corridor`; at most ``corridor_frac``:
+        off). 0.25 (hulls and buoys nearer than the bank: ``paper-figures`` 8.75 -> 7.11
+        px, the demo 1.11 -> 1.08).
     chop_mirror_weight : float
         On chop, the positive part of the mirror NCC is added too, with this weight (units
         of ``band * clip``). 0.5: a hull's reflection under it is water, and what tells it
@@ -159,6 +165,7 @@ class WaterEdgeParams:
     mirror_2d_evidence: bool = True
     mirror_weight: float = 2.0
     corridor_frac: float = 0.06
+    corridor_reach: float = 0.25
     chop_mirror_weight: float = 0.5
     refine_radius: float = 3.0
     strip_radius: float = 8.0
@@ -182,6 +189,8 @@ class WaterEdgeParams:
     def __post_init__(self) -> None:
         if self.work_width < 32:
             raise ValueError(f"work_width must be >= 32, got {self.work_width}")
+        if not 0.0 <= self.corridor_reach < 1.0:
+            raise ValueError(f"corridor_reach must be in [0, 1), got {self.corridor_reach}")
         for name in ("seed_frac", "band_frac", "mirror_depth", "corridor_frac", "refine_depth"):
             if not 0.0 < getattr(self, name) < 0.5:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
