@@ -82,8 +82,9 @@ Steps (all windows scale with the image: features are computed on a copy
    the path, and a second path through it within ``strip_radius`` working pixels
    (:mod:`detector.water_refine`). The strongest colour step, used before, took a white
    hull's lower edge rather than the end of its shaded strip at the water.
-7. **Spikes removed**: a running median over ``smooth_frac * W`` columns
-   (:func:`running_median`). The path and its refinement are per column, and a few
+7. **Spikes removed**: a running median over ``smooth_frac * W`` columns on calm water,
+   ``chop_smooth_frac * W`` on chop (:func:`running_median`). The path and its
+   refinement are per column, and a few
    columns at a time stray up into a hazy far shore or the superstructure of a moored
    boat, or down into a wave trough; a median removes any excursion narrower than half
    its window and keeps steps (a hull's side) where they are.
@@ -227,7 +228,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
             y = refine_on_contrast(image, y, one, one)
         else:  # a frame under 24 rows: the colour step near the path, as before
             y = refine_on_contrast(image, y, radius, one)
-    y = running_median(y, p.smooth_frac)
+    y = running_median(y, p.smooth_frac if calm else p.chop_smooth_frac)
     if not calm:  # step 5d: the sky straight down to a horizon above the path
         y, model["horizon_columns"] = open_horizon(
             image, y, p.horizon_tol, p.horizon_share, p.horizon_gap,

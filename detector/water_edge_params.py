@@ -132,11 +132,16 @@ class WaterEdgeParams:
     land_window : float
         Step 5c: columns pooled by the per-column test, a fraction of the width. 0.1
         (0.05 / 0.15: a river's wall half-found, or a marina's front 2-5 px worse).
-    smooth_frac : float
-        Window of the final running median, a fraction of the width (0: none). 0.03:
-        excursions narrower than 1.5 % of the width go, narrow objects with them (Lake
-        Garda median 4.69 px without, 4.55 / 4.15 / 4.02 / 4.06 at 0.01 / 0.02 / 0.03 /
-        0.05; the renders' frames with a good line gain 0.1-0.5 px).
+    smooth_frac, chop_smooth_frac : float
+        Window of the final running median on calm water and on chop, a fraction of the
+        width (0: none). 0.03 and 0.04: excursions narrower than half the window go,
+        narrow objects with them. Earlier rounds, one window for both: Lake Garda median
+        4.69 px without, 4.55 / 4.15 / 4.02 / 4.06 at 0.01 / 0.02 / 0.03 / 0.05. This
+        round, on chop 0.04: Garda 3.93 -> 3.82 (38 frames better, 13 worse),
+        ``backlight`` 4.171 -> 4.165; at 0.05 ``backlight`` 4.173. On calm water 0.04
+        cuts boats 20 px wide in the parks of ``overcast`` and ``haze`` (0.26-0.29 ->
+        0.33-0.35 px), though the demo sweep's boat stern goes (1.08 -> 0.99).
+
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
@@ -178,6 +183,7 @@ class WaterEdgeParams:
     deep_anisotropy: float = 0.5
     min_evidence: float = 0.25
     smooth_frac: float = 0.03
+    chop_smooth_frac: float = 0.04
     land_anisotropy: float = 0.7
     land_darker: float = 3.0
     bare_anisotropy: float = 0.3
@@ -200,8 +206,9 @@ class WaterEdgeParams:
             raise ValueError(f"mirror_xsigma must be >= 0, got {self.mirror_xsigma}")
         if not 0.0 <= self.mirror_cols < 0.5:
             raise ValueError(f"mirror_cols must be in [0, 0.5), got {self.mirror_cols}")
-        if not 0.0 <= self.smooth_frac < 0.5:
-            raise ValueError(f"smooth_frac must be in [0, 0.5), got {self.smooth_frac}")
+        for name in ("smooth_frac", "chop_smooth_frac"):
+            if not 0.0 <= getattr(self, name) < 0.5:
+                raise ValueError(f"{name} must be in [0, 0.5), got {getattr(self, name)}")
         if self.deep_bands < 0 or not 0.0 <= self.deep_agreement <= 1.0:
             raise ValueError("deep_bands must be >= 0 and deep_agreement in [0, 1]")
         if min(self.land_anisotropy, self.land_darker, self.bare_anisotropy) < 0:

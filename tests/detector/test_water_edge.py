@@ -464,6 +464,8 @@ def test_params_are_checked():
         WaterEdgeParams(corridor_reach=1.5)
     with pytest.raises(ValueError, match="smooth_frac"):
         WaterEdgeParams(smooth_frac=0.5)
+    with pytest.raises(ValueError, match="chop_smooth_frac"):
+        WaterEdgeParams(chop_smooth_frac=-0.1)
     with pytest.raises(ValueError, match="mirror_xsigma"):
         WaterEdgeParams(mirror_xsigma=-0.1)
     with pytest.raises(ValueError, match="mirror_cols"):
