@@ -83,11 +83,12 @@ Steps (all windows scale with the image: features are computed on a copy
    (:mod:`detector.water_refine`). The strongest colour step, used before, took a white
    hull's lower edge rather than the end of its shaded strip at the water.
 7. **Spikes removed**: a running median over ``smooth_frac * W`` columns on calm water,
-   ``chop_smooth_frac * W`` on chop (:func:`running_median`). The path and its
-   refinement are per column, and a few
-   columns at a time stray up into a hazy far shore or the superstructure of a moored
-   boat, or down into a wave trough; a median removes any excursion narrower than half
-   its window and keeps steps (a hull's side) where they are.
+   ``chop_smooth_frac * W`` on chop (:func:`running_median`); on calm water the larger
+   row of that and a median over ``calm_rise_frac * W`` (rises go, dips stay). The path
+   and its refinement are per column, and a few columns at a time stray up into a hazy
+   far shore or the superstructure of a moored boat, or down into a wave trough; a
+   median removes any excursion narrower than half its window and keeps steps (a
+   hull's side) where they are.
 
 A frame is "no waterline" when the path's mean evidence is below ``min_evidence`` of
 ``2 * band * clip`` (the band evidence of a perfect edge): nothing separates water-like
@@ -112,6 +113,7 @@ from .water_refine import (
     refine_calm,
     refine_on_contrast,
     refine_on_water_model,
+    rises_removed,
     running_median,
 )
 
@@ -228,7 +230,10 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
             y = refine_on_contrast(image, y, one, one)
         else:  # a frame under 24 rows: the colour step near the path, as before
             y = refine_on_contrast(image, y, radius, one)
-    y = running_median(y, p.smooth_frac if calm else p.chop_smooth_frac)
+    if calm:  # rises up to half calm_rise_frac wide go, dips keep the narrow window
+        y = rises_removed(y, p.smooth_frac, p.calm_rise_frac)
+    else:
+        y = running_median(y, p.chop_smooth_frac)
     if not calm:  # step 5d: the sky straight down to a horizon above the path
         y, model["horizon_columns"] = open_horizon(
             image, y, p.horizon_tol, p.horizon_share, p.horizon_gap,

@@ -141,6 +141,14 @@ class WaterEdgeParams:
         ``backlight`` 4.171 -> 4.165; at 0.05 ``backlight`` 4.173. On calm water 0.04
         cuts boats 20 px wide in the parks of ``overcast`` and ``haze`` (0.26-0.29 ->
         0.33-0.35 px), though the demo sweep's boat stern goes (1.08 -> 0.99).
+    calm_rise_frac : float
+        Step 7 on calm water: a second running median over this fraction of the width,
+        taken where it is the lower row, so that stretches *above* their neighbours (the
+        path up a hull's end, a mast, a far shore) go up to half its width, while those
+        below them (a hull nearer than the bank meets the water lower) keep the narrow
+        window (0: off). 0.05 (``open-water`` 2.81 -> 2.57 px, ``paper-figures`` 7.11 ->
+        7.01, ``haze`` 0.374 -> 0.372, ``overcast`` 0.296 -> 0.297; at 0.06: 2.53, 6.96,
+        0.362, 0.298).
 
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
@@ -184,6 +192,7 @@ class WaterEdgeParams:
     min_evidence: float = 0.25
     smooth_frac: float = 0.03
     chop_smooth_frac: float = 0.04
+    calm_rise_frac: float = 0.05
     land_anisotropy: float = 0.7
     land_darker: float = 3.0
     bare_anisotropy: float = 0.3
@@ -206,7 +215,7 @@ class WaterEdgeParams:
             raise ValueError(f"mirror_xsigma must be >= 0, got {self.mirror_xsigma}")
         if not 0.0 <= self.mirror_cols < 0.5:
             raise ValueError(f"mirror_cols must be in [0, 0.5), got {self.mirror_cols}")
-        for name in ("smooth_frac", "chop_smooth_frac"):
+        for name in ("smooth_frac", "chop_smooth_frac", "calm_rise_frac"):
             if not 0.0 <= getattr(self, name) < 0.5:
                 raise ValueError(f"{name} must be in [0, 0.5), got {getattr(self, name)}")
         if self.deep_bands < 0 or not 0.0 <= self.deep_agreement <= 1.0:

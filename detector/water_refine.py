@@ -305,3 +305,26 @@ def running_median(y: np.ndarray, width_frac: float) -> np.ndarray:
     half = k // 2
     padded = np.pad(np.asarray(y, np.float64), half, mode="edge")
     return np.median(np.lib.stride_tricks.sliding_window_view(padded, k), axis=1)
+
+
+def rises_removed(y: np.ndarray, width_frac: float, rise_frac: float) -> np.ndarray:
+    """:func:`running_median` over ``width_frac``, and over ``rise_frac`` for rises only.
+
+    The larger row, per column, of the two medians: a stretch *above* its neighbours
+    (smaller rows) goes if it is narrower than half of ``rise_frac * W``, one below them
+    only if narrower than half of ``width_frac * W``. On calm water the path rises where
+    it climbs a hull's end or a mast, and dips where a hull nearer than the bank meets
+    the water lower down.
+
+    Examples
+    --------
+    >>> y = np.full(200, 50.0)
+    >>> y[40:48], y[120:128] = 40.0, 60.0  # a rise and a dip, 8 columns each
+    >>> out = rises_removed(y, 0.05, 0.1)  # windows of 11 and 21 columns
+    >>> float(out[44]), float(out[124])
+    (50.0, 60.0)
+    """
+    narrow = running_median(y, width_frac)
+    if rise_frac <= 0:
+        return narrow
+    return np.maximum(narrow, running_median(y, rise_frac))

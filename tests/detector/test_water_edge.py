@@ -18,7 +18,7 @@ from detector.mirror import (
     strongest_line,
 )
 from detector.synthetic import make_reflection_scene, make_scene
-from detector.water_edge import WaterEdgeParams, band_evidence, running_median
+from detector.water_edge import WaterEdgeParams, band_evidence, rises_removed, running_median
 from detector.water_model import fit_mixture, mixture_loglik, pixel_features, water_log_ratio
 
 
@@ -492,6 +492,22 @@ def test_running_median_removes_spikes_and_keeps_steps():
     assert np.array_equal(running_median(y, 0.0), y)
     with pytest.raises(ValueError, match=r"\(W,\)"):
         running_median(np.zeros((2, 3)), 0.03)
+
+
+def test_calm_rises_go_with_the_wider_window_and_dips_stay():
+    # 704 columns: a 14-column rise (the path up a hull's end) and a 14-column dip (a
+    # small hull nearer than the bank). The 21-column median (0.03 W) keeps both; with
+    # the 35-column window for rises (0.05 W) the rise goes, the dip stays, and a step
+    # (a hull's side) stays sharp
+    y = np.full(704, 150.0)
+    y[100:114] = 130.0
+    y[300:314] = 165.0
+    y[500:] = 180.0
+    assert np.all(running_median(y, 0.03)[100:114] == 130.0)
+    out = rises_removed(y, 0.03, 0.05)
+    assert np.all(out[:300] == 150.0) and np.all(out[300:314] == 165.0)
+    assert np.all(out[314:500] == 150.0) and np.all(out[500:] == 180.0)
+    assert np.array_equal(rises_removed(y, 0.03, 0.0), running_median(y, 0.03))
 
 
 def rows_banded_water(seed: int, amp: float = 40.0):
