@@ -320,8 +320,9 @@ def mirror_corridor(
     boundaries below the band of ``half_rows`` around the line, down to ``half_rows / 2``
     under its NCC peak within ``reach_rows`` below the line, where that peak reaches
     ``min_ncc``, beats the band's best NCC by :data:`OWN_AXIS_MARGIN`, and the 2-D NCC
-    of the row-varying part reaches ``min_ncc`` within 2 rows of it (the lower edge of a
-    uniform hull's reflection can peak the per-column NCC, never the 2-D one).
+    of the row-varying part reaches ``min_ncc`` within 2 rows of it (in the marinas of
+    the renders, the lower edge of a uniform hull's reflection peaked the per-column NCC
+    and not the 2-D one).
 
     Parameters
     ----------
