@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from .curve import box_mean_nearest, vertex_shift
+from .robust_search import max_over_rows
 
 
 def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float, cols: int = 1) -> np.ndarray:
@@ -348,10 +349,7 @@ def mirror_corridor(
     zone = np.where((offset > half_rows) & (offset <= reach_rows), ncc, -np.inf)
     k = zone.argmax(axis=0)
     peak = zone[k, cols]
-    around = ncc_2d.copy()  # the 2-D NCC's largest value within 2 rows
-    for d in (1, 2):
-        np.maximum(around[:-d], ncc_2d[d:], out=around[:-d])
-        np.maximum(around[d:], ncc_2d[:-d], out=around[d:])
+    around = max_over_rows(ncc_2d, 5)  # the 2-D NCC's largest value within 2 rows
     own = (peak >= min_ncc) & (peak > best_near + OWN_AXIS_MARGIN) & (around[k, cols] >= min_ncc)
     below = own[None, :] & (offset > half_rows) & (b <= k[None, :] + max(1.0, half_rows / 2))
     return near | below
@@ -361,12 +359,14 @@ def mirror_corridor(
 OWN_AXIS_MARGIN = 0.05
 
 
-def calm_water_test(luma: np.ndarray, p) -> tuple[np.ndarray, np.ndarray, bool, dict, np.ndarray]:
+def calm_water_test(
+    luma: np.ndarray, p
+) -> tuple[np.ndarray, np.ndarray, bool, dict, np.ndarray | None]:
     """Step 1 of ``water-edge``: ``(ncc, line, calm, fields, corridor)``.
 
     The per-column mirror NCC of ``luma`` (working copy, L*), the mirror line (rows per
     column), whether the water is calm, the model's fields, and on calm water the
-    boundaries the path may take (:func:`mirror_corridor`; all of them on chop); ``p``
+    boundaries the path may take (:func:`mirror_corridor`; ``None`` on chop); ``p``
     holds the ``WaterEdgeParams`` of :mod:`detector.water_edge`, whose docstring gives
     tests (a)-(c).
     """
@@ -413,10 +413,9 @@ def calm_water_test(luma: np.ndarray, p) -> tuple[np.ndarray, np.ndarray, bool, 
         model["mirror_line_ncc"] = strength_line
         if strength_line >= p.mirror_min_line_ncc:
             calm, line = True, a3 * x + b3
+    corridor = None
     if calm:
         corridor = mirror_corridor(
             ncc, ncc_2d, line, p.corridor_frac * rows, p.corridor_reach * rows, p.mirror_min_ncc
         )
-    else:
-        corridor = np.ones(ncc.shape, bool)
     return ncc, line, bool(calm), model, corridor

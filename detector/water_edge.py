@@ -169,8 +169,6 @@ def _hypothesis(
     # is also kept in a corridor around the mirror line
     if calm:
         mirror_term = p.mirror_weight * unit * ncc
-        if corridor is None:
-            corridor = np.abs(bound_idx - line[None, :]) <= p.corridor_frac * rows
         outside = ~corridor
     else:
         mirror_term = p.chop_mirror_weight * unit * np.maximum(ncc, 0.0)
