@@ -8,6 +8,11 @@ regions of a global model, this method finds where water stops, column by column
 Steps (all windows scale with the image: features are computed on a copy
 ``work_width`` pixels wide, and every row count is a fraction of its height ``h``):
 
+0. **Sensor noise** (:mod:`detector.noise`): where the frame's noise is above
+   ``noise_target`` gray levels, the features of steps 2 and 6 are blurred down to it,
+   and the share of the noise power above it is taken off the structure tensor (white
+   noise adds texture energy everywhere and pulls the anisotropy of the streaks to 0
+   dB). Clean frames are not touched.
 1. **Mirror test** (:mod:`detector.mirror`): per column, the boundary row about which
    the image is most symmetric over ``mirror_depth * h`` rows; if at least
    ``calm_agreement`` of the columns agree on one line, the water is calm and acts as
@@ -106,6 +111,7 @@ from .curve import to_full_resolution, viterbi_truncated_l1
 from .horizon import open_horizon
 from .hypotheses import band_rows, drop_to_water, lift_deep_stretch
 from .mirror import calm_water_test
+from .noise import denoise_sigma, excess_share, noise_sigma
 from .water_edge_params import WaterEdgeParams
 from .water_model import pixel_features, water_log_ratio
 from .water_refine import (
@@ -196,7 +202,12 @@ def _hypothesis(
 
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
-    feats, scale = pixel_features(image, min(p.work_width, width))
+    # sensor noise: the blur that brings it down to noise_target (0 on a clean frame)
+    noise = noise_sigma(image) if p.noise_target > 0 else 0.0
+    work = min(p.work_width, width)
+    share = excess_share(noise, p.noise_target)
+    blur = denoise_sigma(noise * work / width, p.noise_target)
+    feats, scale = pixel_features(image, work, noise_blur=blur, noise_share=share)
     rows = feats.shape[0]
     ncc, line, calm, mirror, corridor = calm_water_test(feats[..., 0], p)
     res = _hypothesis(feats, ncc, line, calm, p, corridor=corridor)
@@ -222,7 +233,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         # frame a strip as tall as the frame would leave no seeds on one side
         strip = min(int(round(p.strip_radius / scale)), height // 6)
         if strip >= 4:
-            y = refine_on_water_model(image, y, strip)
+            y = refine_on_water_model(image, y, strip, denoise_sigma(noise, p.noise_target), share)
             # the model's boundary lies about a row inside the water (blurred features, a
             # water mixture tighter than the land's): snap to the colour step there
             y = refine_on_contrast(image, y, one, one)

@@ -150,6 +150,16 @@ class WaterEdgeParams:
         7.01, ``haze`` 0.374 -> 0.372, ``overcast`` 0.296 -> 0.297; at 0.06: 2.53, 6.96,
         0.362, 0.298).
 
+    noise_target : float
+        Sensor noise (:func:`detector.noise.noise_sigma`, gray levels) above which the
+        features are made robust to it: the colour blur and the tensor window raised to
+        bring the noise down to this level (:func:`detector.noise.denoise_sigma`), and
+        the share of the noise power above it taken off the structure tensor
+        (:func:`detector.noise.excess_share`), on the working copy and in the strip
+        refinement (0: off). 1.7: the noisiest render of the suites reads 1.39, the
+        noisiest Lake Garda frame 0.64, so neither changes. Lake Garda with white noise of
+        8 levels per channel (gray 5.5): median 5.71 -> 3.94 px; cropped to 4:3 and
+        resized to 512x384 with that noise: 3.19 -> 2.52 px, mean 14.2 -> 8.4.
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
@@ -200,6 +210,7 @@ class WaterEdgeParams:
     horizon_tol: float = 0.01
     horizon_share: float = 0.85
     horizon_gap: float = 0.01
+    noise_target: float = 1.7
 
     def __post_init__(self) -> None:
         if self.work_width < 32:
@@ -211,6 +222,8 @@ class WaterEdgeParams:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
         if min(self.clip, self.lam, self.jump, self.refine_radius, self.strip_radius) <= 0:
             raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
+        if self.noise_target < 0:
+            raise ValueError(f"noise_target must be >= 0, got {self.noise_target}")
         if self.mirror_xsigma < 0:
             raise ValueError(f"mirror_xsigma must be >= 0, got {self.mirror_xsigma}")
         if not 0.0 <= self.mirror_cols < 0.5:

@@ -35,10 +35,13 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from .noise import noise_sigma
+
 N_FEATURES = 5
 COV_FLOOR = 1.0  # added to every covariance diagonal, in squared feature units
 TENSOR_SIGMA = 1.0  # structure-tensor window, working pixels
 GRADIENT_CAP_QUANTILE = 0.95  # gradients are clamped at this quantile of their magnitude
+SOBEL_GAIN = 12.0  # sum of the squares of the 3x3 Sobel kernel: its gain on white noise power
 
 
 def pixel_features(
@@ -46,6 +49,8 @@ def pixel_features(
     work_width: int,
     colour_sigma: float = 1.0,
     tensor_sigma: float = TENSOR_SIGMA,
+    noise_blur: float = 0.0,
+    noise_share: float = 0.0,
 ) -> tuple[np.ndarray, float]:
     """Features of a ``work_width``-wide copy of ``image``: ``(h, w, 5) float32`` and the scale.
 
@@ -58,6 +63,15 @@ def pixel_features(
     colour_sigma, tensor_sigma : float
         Gaussian blur of the colour before L*a*b*, and the structure-tensor window,
         working pixels (0: none).
+    noise_blur : float
+        The least blur against sensor noise, working pixels: both sigmas are raised to it
+        (:func:`detector.noise.denoise_sigma`; 0 on a clean frame).
+    noise_share : float
+        The share of the working L*'s noise power (:func:`detector.noise.noise_sigma`)
+        taken off the structure tensor: white noise adds the same energy to both of its
+        diagonal terms, so it raises every pixel's texture energy and pulls its anisotropy
+        to 0 dB (a smooth near band of water under noise stops looking like the streaked
+        chop above it). 0: none.
 
     Returns
     -------
@@ -70,6 +84,7 @@ def pixel_features(
         raise ValueError(f"image must be (H, W, 3), got {image.shape}")
     height, width = image.shape[:2]
     scale = work_width / width
+    colour_sigma, tensor_sigma = max(colour_sigma, noise_blur), max(tensor_sigma, noise_blur)
     rows = max(16, int(round(height * scale)))
     small = cv2.resize(image, (work_width, rows), interpolation=cv2.INTER_AREA)
     small = small.astype(np.float32) / 255.0
@@ -86,6 +101,9 @@ def pixel_features(
     if tensor_sigma > 0:
         jxx = cv2.GaussianBlur(jxx, (0, 0), tensor_sigma)
         jyy = cv2.GaussianBlur(jyy, (0, 0), tensor_sigma)
+    if noise_share > 0:  # white noise adds 12 sigma^2 to each (12: the Sobel's sum of squares)
+        excess = np.float32(SOBEL_GAIN * noise_share * noise_sigma(luma) ** 2)
+        jxx, jyy = np.maximum(jxx - excess, 0.0), np.maximum(jyy - excess, 0.0)
     energy = 10.0 * np.log10(1.0 + jxx + jyy)
     anisotropy = 10.0 * np.log10((1.0 + jyy) / (1.0 + jxx))
     feats = np.stack([lab[..., 0], lab[..., 1], lab[..., 2], energy, anisotropy], axis=-1)

@@ -141,6 +141,8 @@ def refine_once(
     clip: float = 6.0,
     lam: float = 0.5,
     jump: float = 3.0,
+    noise_blur: float = 0.0,
+    noise_share: float = 0.0,
 ) -> np.ndarray:
     """One refinement pass within ``radius`` rows of ``y0`` (module docstring, steps 1-4).
 
@@ -155,6 +157,10 @@ def refine_once(
         Log-ratio clip per pixel, nats.
     lam, jump : float
         Step cost per row (units of ``band * clip / 10``) and its cap (``band * clip``).
+    noise_blur, noise_share : float
+        The least blur of the features against sensor noise (image pixels), and the share
+        of the noise power taken off their texture
+        (:func:`detector.water_model.pixel_features`).
 
     Returns
     -------
@@ -168,7 +174,10 @@ def refine_once(
     # half-pixel blurs: the working copy's 1 px blurs, at full resolution, smear the bank's
     # colour and texture 1.5-2.5 rows into the water; none at all leaves JPEG blocks and
     # sensor noise to decide single pixels (Lake Garda median 6.0 px against 5.4)
-    feats, _ = pixel_features(np.ascontiguousarray(strip), strip.shape[1], *FEATURE_SIGMAS)
+    feats, _ = pixel_features(
+        np.ascontiguousarray(strip), strip.shape[1], *FEATURE_SIGMAS, noise_blur=noise_blur,
+        noise_share=noise_share,
+    )  # fmt: skip
     offset = np.arange(2 * half)[:, None] - half
     water = np.broadcast_to(offset >= radius, feats.shape[:2])
     land = np.broadcast_to(offset < -radius, feats.shape[:2])
@@ -183,7 +192,13 @@ def refine_once(
     return top + b
 
 
-def refine_on_water_model(image: np.ndarray, y0: np.ndarray, radius: int) -> np.ndarray:
+def refine_on_water_model(
+    image: np.ndarray,
+    y0: np.ndarray,
+    radius: int,
+    noise_blur: float = 0.0,
+    noise_share: float = 0.0,
+) -> np.ndarray:
     """Sub-pixel water edge near ``y0``: :func:`refine_once` at ``radius``, then at half.
 
     Parameters
@@ -193,6 +208,8 @@ def refine_on_water_model(image: np.ndarray, y0: np.ndarray, radius: int) -> np.
         Coarse boundary rows (the working-copy path mapped to the image).
     radius : int
         Image rows within which the coarse path is trusted (values under 4 count as 4).
+    noise_blur, noise_share : float
+        As :func:`refine_once`.
 
     Returns
     -------
@@ -201,8 +218,8 @@ def refine_on_water_model(image: np.ndarray, y0: np.ndarray, radius: int) -> np.
     """
     if image.ndim != 3 or y0.shape != (image.shape[1],):
         raise ValueError(f"image must be (H, W, 3) and y0 (W,), got {image.shape}, {y0.shape}")
-    y = refine_once(image, y0, max(4, radius))
-    y = refine_once(image, y, max(4, radius // 2))
+    y = refine_once(image, y0, max(4, radius), noise_blur=noise_blur, noise_share=noise_share)
+    y = refine_once(image, y, max(4, radius // 2), noise_blur=noise_blur, noise_share=noise_share)
     return np.clip(y, 0.0, float(image.shape[0]))
 
 
