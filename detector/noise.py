@@ -4,8 +4,9 @@ The water models of ``water-edge`` read colour and texture per pixel. Noise adds
 energy everywhere and spreads the colour of the water seeds, so on a noisy frame a smooth
 near band of water and the wave field above it stop looking alike: on the Lake Garda dev
 frames with white noise of 8 levels per channel added, the method's median error goes
-3.8 -> 5.7 px, and at 512x384 2.2 -> 3.2 px (mean 7.7 -> 14.2 px, the path taken through
-the near chop). Blurring only the images that need it keeps the clean ones unchanged.
+3.8 -> 5.5 px, and at 512x384 2.1 -> 2.8 px (mean 7.5 -> 11.2 px, the path taken through
+the near chop on some frames). Acting only on the images that need it keeps the clean
+ones unchanged.
 """
 
 from __future__ import annotations
