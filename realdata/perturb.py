@@ -14,6 +14,7 @@ Usage::
     waterline-eval out/garda_noise8 --detectors water-edge --out out/eval_noise8
 
 Kinds (``KIND:ARG``): ``noise:SIGMA`` (white Gaussian noise, levels per channel),
+``blur:SIGMA`` (a Gaussian blur of that many pixels: defocus, a shaking boat),
 ``jpeg:QUALITY`` (1-100), ``exposure:STOPS`` (in linear light, e.g. -1), ``gains:R,G,B``
 (per-channel gains in linear light), ``size:WxH`` (centre crop to that aspect, then an
 area resize), ``roll:DEG`` (rotation about the centre, zoomed so no corner is empty).
@@ -35,7 +36,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-KINDS = ("noise", "jpeg", "exposure", "gains", "size", "roll")
+KINDS = ("noise", "blur", "jpeg", "exposure", "gains", "size", "roll")
 GAMMA = 2.2  # the sRGB curve, approximately, for the changes made in linear light
 
 Change = Callable[[np.ndarray, np.ndarray, np.random.Generator], tuple[np.ndarray, np.ndarray]]
@@ -74,6 +75,11 @@ def parse_change(spec: str) -> Change:
     try:
         if kind == "noise":
             return _noise(float(arg))
+        if kind == "blur":
+            sigma = float(arg)
+            if not 0.0 < sigma <= 20.0:
+                raise ValueError("sigma in (0, 20]")
+            return lambda rgb, mask, rng: (cv2.GaussianBlur(rgb, (0, 0), sigma), mask)
         if kind == "jpeg":
             return _jpeg(int(arg))
         if kind == "exposure":

@@ -43,14 +43,17 @@ def test_photometric_changes_keep_the_mask_and_do_what_they_say():
     assert linear(dark[0, 0]).mean() == pytest.approx(0.5 * linear(rgb[0, 0]).mean(), rel=0.02)
     warm, _ = perturb_pair(rgb, water, [parse_change("gains:1.2,1,0.8")], None)
     assert warm[0, 0, 0] > rgb[0, 0, 0] and warm[0, 0, 2] < rgb[0, 0, 2]
+    blurred, _ = perturb_pair(rgb, water, [parse_change("blur:2")], None)
+    assert 40 < blurred[55, 20, 2] < 140 and blurred[20, 20, 2] == rgb[20, 20, 2]  # edge only
     jpeg, _ = perturb_pair(rgb, water, [parse_change("jpeg:50")], None)
     assert 0 < np.abs(jpeg.astype(int) - rgb).mean() < 5
 
 
 @pytest.mark.parametrize(
     ("spec", "match"),
-    [("blur:2", "KIND:ARG"), ("noise", "KIND:ARG"), ("noise:-1", "sigma"), ("jpeg:0", "quality"),
-     ("gains:1,2", "three"), ("size:8x8", "16x16"), ("size:abc", "bad"), ("roll:45", "30")],
+    [("fog:2", "KIND:ARG"), ("blur:0", "sigma"), ("noise", "KIND:ARG"), ("noise:-1", "sigma"),
+     ("jpeg:0", "quality"), ("gains:1,2", "three"), ("size:8x8", "16x16"), ("size:abc", "bad"),
+     ("roll:45", "30")],
 )  # fmt: skip
 def test_bad_perturbations_are_named(spec, match):
     with pytest.raises(PerturbError, match=match):
