@@ -2,10 +2,11 @@
 
 A detector tuned on one camera meets others: noisier sensors, harder JPEG compression,
 under- or overexposure, another white balance, other frame sizes and a rolling boat.
-This module writes a copy of a set in the MaSTr1325 layout (``<key>.png`` and its mask
-``<key>m.png``) with one or more of these applied, in order, so that ``waterline-eval``
-scores the same frames under each. Geometric changes move the mask with the image
-(nearest neighbour, so any id coding survives); the others copy it unchanged.
+This module writes a copy of a set (MaSTr1325 or LaRS; out in the MaSTr1325 layout,
+``<key>.png`` and its mask ``<key>m.png``, LaRS' ignore id 255 written as 4) with one or
+more of these applied, in order, so that ``waterline-eval`` scores the same frames under
+each. Geometric changes move the mask with the image (nearest neighbour, so the ids
+survive); the others copy it unchanged.
 
 Usage::
 
@@ -36,6 +37,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+LARS_IGNORE, MASTR_IGNORE = 255, 4  # the ignore ids of the two layouts (other ids agree)
 KINDS = ("noise", "blur", "jpeg", "exposure", "gains", "size", "roll")
 GAMMA = 2.2  # the sRGB curve, approximately, for the changes made in linear light
 
@@ -189,29 +191,41 @@ def perturb_set(src: Path, out: Path, specs: list[str], seed: int = 0, log=print
     if not changes:
         raise PerturbError("give at least one --apply KIND:ARG")
     try:
-        _, pairs = find_pairs(src)
+        layout, pairs = find_pairs(src)
     except LayoutError as err:
         raise PerturbError(str(err)) from None
+    if layout not in ("mastr", "lars"):
+        raise PerturbError(
+            f"{src}: a {layout} layout; perturb reads MaSTr1325 or LaRS masks (their ids are "
+            "known), so convert the set first"
+        )
     pairs = [p for p in pairs if p.image and p.mask]
     if not pairs:
         raise PerturbError(f"{src} has no image with a mask")
     if out.resolve() == src.resolve():
         raise PerturbError("the output folder must not be the source folder")
     out.mkdir(parents=True, exist_ok=True)
-    for index, pair in enumerate(pairs):
+    from tqdm import tqdm
+
+    for index, pair in enumerate(tqdm(pairs, desc="perturb", unit="frame", disable=None)):
         bgr = cv2.imread(pair.image, cv2.IMREAD_COLOR)
         mask = cv2.imread(pair.mask, cv2.IMREAD_UNCHANGED)
         if bgr is None or mask is None:
             raise PerturbError(f"cannot read {pair.image} or {pair.mask}")
-        if mask.ndim == 3:  # a colour-coded mask keeps its colours through nearest neighbour
-            mask = np.ascontiguousarray(mask)
+        if mask.ndim != 2:
+            raise PerturbError(f"{pair.mask}: a mask of ids has one channel, got {mask.shape}")
+        if layout == "lars":  # the same ids as MaSTr1325 but for ignore: 255 -> 4
+            mask = np.where(mask == LARS_IGNORE, MASTR_IGNORE, mask).astype(mask.dtype)
         rgb, mask = perturb_pair(
             bgr[..., ::-1].copy(), mask, changes, np.random.default_rng([seed, index])
         )
         _write_png(out / f"{pair.key}.png", rgb[..., ::-1])
         _write_png(out / f"{pair.key}m.png", mask)
     recipe = {"source": str(src), "apply": specs, "seed": seed, "frames": len(pairs)}
-    (out / "perturb.json").write_text(json.dumps(recipe, indent=2) + "\n")
+    fd, tmp = tempfile.mkstemp(suffix=".json", dir=out)
+    with os.fdopen(fd, "w") as f:
+        f.write(json.dumps(recipe, indent=2) + "\n")
+    os.replace(tmp, out / "perturb.json")
     log(f"{len(pairs)} frames -> {out} ({', '.join(specs)}, seed {seed})")
     return len(pairs)
 

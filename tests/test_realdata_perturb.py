@@ -84,3 +84,22 @@ def test_a_set_is_written_in_the_mastr_layout_and_reproducibly(tmp_path, capsys)
     assert main([str(src), str(src), "--apply", "noise:2"]) == 2
     err = capsys.readouterr().err
     assert "KIND:ARG" in err and "not a folder" in err and "source folder" in err
+
+
+def test_lars_ignore_becomes_the_mastr_id_and_other_layouts_are_refused(tmp_path):
+    lars = tmp_path / "lars"
+    (lars / "images").mkdir(parents=True)
+    (lars / "semantic_masks").mkdir()
+    rgb, water = shore()
+    water[:10] = 255  # LaRS' ignore
+    cv2.imwrite(str(lars / "images" / "a.jpg"), rgb[..., ::-1])
+    cv2.imwrite(str(lars / "semantic_masks" / "a.png"), water)
+    perturb_set(lars, tmp_path / "out", ["noise:2"])
+    mask = cv2.imread(str(tmp_path / "out" / "am.png"), cv2.IMREAD_UNCHANGED)
+    assert set(np.unique(mask)) == {0, 1, 4} and (mask[:10] == 4).all()
+    flat = tmp_path / "generic"
+    flat.mkdir()
+    cv2.imwrite(str(flat / "a.png"), rgb[..., ::-1])
+    cv2.imwrite(str(flat / "a_mask.png"), water)
+    with pytest.raises(PerturbError, match="generic layout"):
+        perturb_set(flat, tmp_path / "out2", ["noise:2"])
