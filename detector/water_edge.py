@@ -233,7 +233,9 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         # frame a strip as tall as the frame would leave no seeds on one side
         strip = min(int(round(p.strip_radius / scale)), height // 6)
         if strip >= 4:
-            y = refine_on_water_model(image, y, strip, denoise_sigma(noise, p.noise_target), share)
+            # the blur only: the noise power taken off the strip's texture as well moved the
+            # open seas' horizon (noisy renders of `open-water` 2.46 -> 2.84 px)
+            y = refine_on_water_model(image, y, strip, denoise_sigma(noise, p.noise_target))
             # the model's boundary lies about a row inside the water (blurred features, a
             # water mixture tighter than the land's): snap to the colour step there
             y = refine_on_contrast(image, y, one, one)

@@ -142,7 +142,6 @@ def refine_once(
     lam: float = 0.5,
     jump: float = 3.0,
     noise_blur: float = 0.0,
-    noise_share: float = 0.0,
 ) -> np.ndarray:
     """One refinement pass within ``radius`` rows of ``y0`` (module docstring, steps 1-4).
 
@@ -157,9 +156,8 @@ def refine_once(
         Log-ratio clip per pixel, nats.
     lam, jump : float
         Step cost per row (units of ``band * clip / 10``) and its cap (``band * clip``).
-    noise_blur, noise_share : float
-        The least blur of the features against sensor noise (image pixels), and the share
-        of the noise power taken off their texture
+    noise_blur : float
+        The least blur of the features against sensor noise, image pixels
         (:func:`detector.water_model.pixel_features`).
 
     Returns
@@ -175,9 +173,8 @@ def refine_once(
     # colour and texture 1.5-2.5 rows into the water; none at all leaves JPEG blocks and
     # sensor noise to decide single pixels (Lake Garda median 6.0 px against 5.4)
     feats, _ = pixel_features(
-        np.ascontiguousarray(strip), strip.shape[1], *FEATURE_SIGMAS, noise_blur=noise_blur,
-        noise_share=noise_share,
-    )  # fmt: skip
+        np.ascontiguousarray(strip), strip.shape[1], *FEATURE_SIGMAS, noise_blur=noise_blur
+    )
     offset = np.arange(2 * half)[:, None] - half
     water = np.broadcast_to(offset >= radius, feats.shape[:2])
     land = np.broadcast_to(offset < -radius, feats.shape[:2])
@@ -197,7 +194,6 @@ def refine_on_water_model(
     y0: np.ndarray,
     radius: int,
     noise_blur: float = 0.0,
-    noise_share: float = 0.0,
 ) -> np.ndarray:
     """Sub-pixel water edge near ``y0``: :func:`refine_once` at ``radius``, then at half.
 
@@ -208,7 +204,7 @@ def refine_on_water_model(
         Coarse boundary rows (the working-copy path mapped to the image).
     radius : int
         Image rows within which the coarse path is trusted (values under 4 count as 4).
-    noise_blur, noise_share : float
+    noise_blur : float
         As :func:`refine_once`.
 
     Returns
@@ -218,8 +214,8 @@ def refine_on_water_model(
     """
     if image.ndim != 3 or y0.shape != (image.shape[1],):
         raise ValueError(f"image must be (H, W, 3) and y0 (W,), got {image.shape}, {y0.shape}")
-    y = refine_once(image, y0, max(4, radius), noise_blur=noise_blur, noise_share=noise_share)
-    y = refine_once(image, y, max(4, radius // 2), noise_blur=noise_blur, noise_share=noise_share)
+    y = refine_once(image, y0, max(4, radius), noise_blur=noise_blur)
+    y = refine_once(image, y, max(4, radius // 2), noise_blur=noise_blur)
     return np.clip(y, 0.0, float(image.shape[0]))
 
 
