@@ -17,8 +17,9 @@ import cv2
 import numpy as np
 
 #: Immerkaer's mask: the difference of two Laplacians, zero on any plane and on any
-#: quadratic surface, so smooth shading does not count as noise.
-_MASK = np.array([[1.0, -2.0, 1.0], [-2.0, 4.0, -2.0], [1.0, -2.0, 1.0]], np.float32)
+#: quadratic surface, so smooth shading does not count as noise (also used by
+#: :func:`realdata.stats.noise_sigma`).
+IMMERKAER_MASK = np.array([[1.0, -2.0, 1.0], [-2.0, 4.0, -2.0], [1.0, -2.0, 1.0]], np.float32)
 
 #: Blocks (pixels per side) whose mean response is one noise sample.
 BLOCK_PX = 16
@@ -40,7 +41,13 @@ def noise_sigma(image: np.ndarray) -> float:
     quadratic surface, times ``sqrt(pi / 2) / 6``) computed per block of
     :data:`BLOCK_PX` pixels, and the low decile of the blocks taken (corrected for its
     bias, :data:`DECILE_BIAS`), so that texture (waves, foliage, edges) is not counted
-    as noise.
+    as noise. Clipped blocks count, so a blown-out sky reads as clean. Leaving them out
+    lifted four renders of the suites above 1.7 (to 1.83; at most 1.39 with them), and a
+    frame read as too clean only keeps the detector as it was.
+
+    :func:`realdata.stats.noise_sigma` is the same estimator over the flattest fifth of
+    the pixels (by their blurred gradient), for the sim-to-real statistics; it is about
+    ten times slower, too slow for a detector.
 
     Parameters
     ----------
@@ -73,7 +80,7 @@ def noise_sigma(image: np.ndarray) -> float:
     if n_r < 1 or n_c < 1:
         return 0.0
     depth = cv2.CV_32F if gray.dtype in (np.uint8, np.float32) else cv2.CV_64F
-    response = cv2.filter2D(gray, depth, _MASK)
+    response = cv2.filter2D(gray, depth, IMMERKAER_MASK)
     blocks = response[1 : 1 + n_r * BLOCK_PX, 1 : 1 + n_c * BLOCK_PX]
     np.abs(blocks, out=blocks)
     # block means (an area resize by an integer factor averages each block exactly)

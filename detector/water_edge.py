@@ -10,9 +10,9 @@ Steps (all windows scale with the image: features are computed on a copy
 
 0. **Sensor noise** (:mod:`detector.noise`): where the frame's noise is above
    ``noise_target`` gray levels, the features of steps 2 and 6 are blurred down to it,
-   and the share of the noise power above it is taken off the structure tensor (white
-   noise adds texture energy everywhere and pulls the anisotropy of the streaks to 0
-   dB). Clean frames are not touched.
+   and in step 2 the share of the noise power above it is taken off the structure
+   tensor (white noise adds texture energy everywhere and pulls the anisotropy of the
+   streaks to 0 dB). Clean frames are not touched.
 1. **Mirror test** (:mod:`detector.mirror`): per column, the boundary row about which
    the image is most symmetric over ``mirror_depth * h`` rows; if at least
    ``calm_agreement`` of the columns agree on one line, the water is calm and acts as

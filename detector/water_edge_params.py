@@ -155,12 +155,13 @@ class WaterEdgeParams:
         features are made robust to it: the colour blur and the tensor window raised to
         bring the noise down to this level (:func:`detector.noise.denoise_sigma`), and
         the share of the noise power above it taken off the structure tensor
-        (:func:`detector.noise.excess_share`), on the working copy and in the strip
-        refinement (0: off). 1.7: the noisiest render of the suites reads 1.39, the
+        (:func:`detector.noise.excess_share`), on the working copy; the blur alone in the
+        strip refinement (0: off). 1.7: the noisiest render of the suites reads 1.39, the
         noisiest Lake Garda frame 0.64, so neither changes. Lake Garda with white noise of
         8 levels per channel (``python -m realdata.perturb ... --apply noise:8``, gray
-        5.2-5.6): median 5.46 -> 4.37 px; cropped to 4:3 and resized to 512x384 with
-        that noise: 2.77 -> 2.30 px, mean 11.2 -> 9.1.
+        5.2-5.6): median 5.46 -> 4.21 px; cropped to 4:3 and resized to 512x384 with
+        that noise: 2.77 -> 2.16 px, mean 11.2 -> 9.0. The strip refinement takes the
+        blur only.
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more

@@ -34,6 +34,7 @@ import cv2
 import numpy as np
 
 from detector.intrinsic import LUMA_WEIGHTS, intrinsic_image
+from detector.noise import IMMERKAER_MASK
 
 BAND_NEAR_FRAC = 0.03
 BAND_FAR_FRAC = 0.15
@@ -43,7 +44,7 @@ MIN_BAND_PX = 50
 FLAT_SHARE = 0.2
 #: Immerkaer's (1996) noise operator: the difference of two Laplacians; it
 #: annihilates constant and linear intensity, and its L2 norm is 6.
-IMMERKAER_KERNEL = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], dtype=np.float64)
+IMMERKAER_KERNEL = IMMERKAER_MASK.astype(np.float64)
 COLOUR_BINS = np.linspace(0.0, 256.0, 33)
 GRADIENT_BINS = np.linspace(0.0, 64.0, 33)
 REGIONS = ("water", "bank", "sky")
