@@ -46,8 +46,9 @@ def noise_sigma(image: np.ndarray) -> float:
     frame read as too clean only keeps the detector as it was.
 
     :func:`realdata.stats.noise_sigma` is the same estimator over the flattest fifth of
-    the pixels (by their blurred gradient), for the sim-to-real statistics; it is about
-    ten times slower, too slow for a detector.
+    the pixels (by their blurred gradient), for the sim-to-real statistics: 0.40
+    against 0.35 on a Lake Garda frame, but 83 ms against 4 ms at 1280x720, too slow
+    for a detector.
 
     Parameters
     ----------

@@ -234,7 +234,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         strip = min(int(round(p.strip_radius / scale)), height // 6)
         if strip >= 4:
             # the blur only: the noise power taken off the strip's texture as well moved the
-            # open seas' horizon (noisy renders of `open-water` 2.46 -> 2.84 px)
+            # open seas' horizon (noisy renders of `open-water` 2.46 -> 2.87 px)
             y = refine_on_water_model(image, y, strip, denoise_sigma(noise, p.noise_target))
             # the model's boundary lies about a row inside the water (blurred features, a
             # water mixture tighter than the land's): snap to the colour step there
