@@ -26,18 +26,14 @@ gives the same bytes.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-LARS_IGNORE, MASTR_IGNORE = 255, 4  # the ignore ids of the two layouts (other ids agree)
 KINDS = ("noise", "blur", "jpeg", "exposure", "gains", "size", "roll")
 GAMMA = 2.2  # the sRGB curve, approximately, for the changes made in linear light
 
@@ -170,22 +166,10 @@ def perturb_pair(
     return rgb, mask
 
 
-def _write_png(path: Path, array: np.ndarray) -> None:
-    """Write a PNG atomically (a temporary file in the same folder, then a rename)."""
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        if not cv2.imwrite(tmp, array):
-            raise OSError(f"cannot write {path}")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def perturb_set(src: Path, out: Path, specs: list[str], seed: int = 0, log=print) -> int:
     """Write the perturbed copy of every image/mask pair of ``src`` to ``out``; the count."""
-    from realdata.layouts import LayoutError, find_pairs
+    from realdata.layouts import LARS, MASTR, LayoutError, find_pairs
+    from sweeps.io import atomic_write_json, write_png
 
     changes = [parse_change(s) for s in specs]
     if not changes:
@@ -215,17 +199,15 @@ def perturb_set(src: Path, out: Path, specs: list[str], seed: int = 0, log=print
         if mask.ndim != 2:
             raise PerturbError(f"{pair.mask}: a mask of ids has one channel, got {mask.shape}")
         if layout == "lars":  # the same ids as MaSTr1325 but for ignore: 255 -> 4
-            mask = np.where(mask == LARS_IGNORE, MASTR_IGNORE, mask).astype(mask.dtype)
+            ignore = mask == LARS.ignore_values[0]
+            mask = np.where(ignore, MASTR.ignore_values[0], mask).astype(mask.dtype)
         rgb, mask = perturb_pair(
             bgr[..., ::-1].copy(), mask, changes, np.random.default_rng([seed, index])
         )
-        _write_png(out / f"{pair.key}.png", rgb[..., ::-1])
-        _write_png(out / f"{pair.key}m.png", mask)
+        write_png(out / f"{pair.key}.png", rgb)
+        write_png(out / f"{pair.key}m.png", mask)
     recipe = {"source": str(src), "apply": specs, "seed": seed, "frames": len(pairs)}
-    fd, tmp = tempfile.mkstemp(suffix=".json", dir=out)
-    with os.fdopen(fd, "w") as f:
-        f.write(json.dumps(recipe, indent=2) + "\n")
-    os.replace(tmp, out / "perturb.json")
+    atomic_write_json(out / "perturb.json", recipe)
     log(f"{len(pairs)} frames -> {out} ({', '.join(specs)}, seed {seed})")
     return len(pairs)
 
