@@ -80,7 +80,9 @@ Steps (all windows scale with the image: features are computed on a copy
    sea below it (the far band, which mirrors the sky, called not water), the columns
    more than ``horizon_gap`` below the line take it (after step 7).
 6. **Sub-pixel rows** at full resolution: on calm water the best mirror axis within
-   ``refine_radius`` working pixels of the path, or the colour step in columns where
+   ``refine_radius`` working pixels of the path (or within ``mirror_reach``, where that
+   one mirrors much better: the contact of a uniform hull and its reflection, when the
+   path lies several rows inside either), or the colour step in columns where
    no mirror NCC there reaches ``flat_mirror_ncc`` and one step stands out (a uniform
    hull over its reflection; :func:`detector.water_refine.refine_calm`);
    on chop the water model fitted again, on full-resolution features of a strip around
@@ -227,7 +229,11 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     one = max(2, int(round(1.0 / scale)))
     if calm:
         depth = max(3, int(round(p.refine_depth * height)))
-        y = refine_calm(image, y, radius, depth, one, p.flat_mirror_ncc, p.flat_edge_ratio)
+        reach = int(round(p.mirror_reach / scale))
+        y = refine_calm(
+            image, y, radius, depth, one, p.flat_mirror_ncc, p.flat_edge_ratio,
+            reach, p.mirror_reach_residual,
+        )  # fmt: skip
     else:
         # the strip (4 radii tall) stays within two thirds of the frame: on a wide, short
         # frame a strip as tall as the frame would leave no seeds on one side

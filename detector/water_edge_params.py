@@ -86,6 +86,19 @@ class WaterEdgeParams:
         without, 5.05-5.22 at 0.25-0.5; 1 lets the waves' symmetry win, 8.8 px).
     refine_radius : float
         Sub-pixel search half-window of the mirror axis on calm water, working pixels. 3.
+    mirror_reach, mirror_reach_residual : float
+        On calm water, a column may take a mirror axis up to ``mirror_reach`` working
+        pixels from the path (5.5), where that axis leaves at most
+        ``mirror_reach_residual`` (0.3) of the mismatch ``1 - NCC`` of the best axis within
+        ``refine_radius``, and that one reaches ``flat_mirror_ncc``
+        (:func:`detector.water_refine.refine_calm`). Over a uniform hull and its reflection
+        the path may lie several rows inside either (the colour models cannot tell them
+        apart). ``open-water``'s marinas 4.18 -> 3.98 px (mean 6.22 -> 5.46), ``overcast``
+        0.297 -> 0.260, ``haze`` 0.372 -> 0.327. At 5.0 the taller hulls of one of the
+        three marina scenes stay (``open-water`` 2.49 px, against 1.74); 6.0 moves the demo
+        1.05 -> 1.06. The whole search within 5 px
+        instead (``refine_radius = 5``): the demo 1.05 -> 1.58 (the mirror axis of a near,
+        flared hull lies a few rows off its contact line). 0: off.
     strip_radius : float
         On chop, the half-window within which the path is refined by the water model
         fitted again at full resolution (:mod:`detector.water_refine`), working pixels.
@@ -193,6 +206,8 @@ class WaterEdgeParams:
     corridor_reach: float = 0.25
     chop_mirror_weight: float = 0.5
     refine_radius: float = 3.0
+    mirror_reach: float = 5.5
+    mirror_reach_residual: float = 0.3
     strip_radius: float = 8.0
     edge_gap: int = 1
     refine_depth: float = 0.1
@@ -224,6 +239,8 @@ class WaterEdgeParams:
                 raise ValueError(f"{name} must be in (0, 0.5), got {getattr(self, name)}")
         if min(self.clip, self.lam, self.jump, self.refine_radius, self.strip_radius) <= 0:
             raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
+        if self.mirror_reach < 0 or not 0.0 <= self.mirror_reach_residual <= 1.0:
+            raise ValueError("mirror_reach must be >= 0 and mirror_reach_residual in [0, 1]")
         if self.noise_target < 0:
             raise ValueError(f"noise_target must be >= 0, got {self.noise_target}")
         if self.mirror_xsigma < 0:

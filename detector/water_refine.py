@@ -263,6 +263,8 @@ def refine_calm(
     band: int,
     flat_ncc: float,
     edge_ratio: float,
+    reach: int = 0,
+    residual: float = 0.0,
 ) -> np.ndarray:
     """Sub-pixel rows on calm water: the mirror axis, or the colour step where nothing mirrors.
 
@@ -273,10 +275,27 @@ def refine_calm(
     times their median step: a uniform hull and its reflection have no structure for
     the NCC to match, and one clear colour edge where they meet. Shapes as
     :func:`detector.mirror.refine_on_mirror`.
+
+    With ``reach > radius``, a column whose NCC reaches ``flat_ncc`` near ``y0`` takes
+    the best axis within ``reach`` rows instead when that axis leaves at most
+    ``residual`` of the near one's mismatch ``1 - NCC``: over a uniform hull and its
+    reflection the coarse path may lie several rows inside either, where the NCC of a
+    window that spans the hull's top and its reflection's bottom is only fair, and it
+    is nearly 1 about their contact.
     """
-    score, rows = mirror_axis_scores(image, y0, radius, depth, 5)
+    if reach > radius:
+        score_far, rows_far = mirror_axis_scores(image, y0, reach, depth, 5)
+        near = slice(reach - radius, reach + radius + 1)
+        score, rows = score_far[near], rows_far[near]
+    else:
+        score, rows = mirror_axis_scores(image, y0, radius, depth, 5)
     y = parabola_peak(score, rows)
-    flat = score.max(axis=0) < flat_ncc
+    best = score.max(axis=0)
+    if reach > radius:
+        far = (best >= flat_ncc) & (1.0 - score_far.max(axis=0) <= residual * (1.0 - best))
+        if far.any():
+            y = np.where(far, parabola_peak(score_far, rows_far), y)
+    flat = best < flat_ncc
     if not flat.any():
         return y
     steps, step_rows = contrast_scores(image, y0, radius, band)

@@ -610,3 +610,30 @@ def test_the_calm_corridor_reaches_down_to_an_own_mirror_axis():
     assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)[:, 1], band)
     with pytest.raises(ValueError, match="differ"):
         mirror_corridor(ncc, ncc_2d[:, :2], line, 4.0, 15.0, 0.5)
+
+
+def test_the_calm_refinement_reaches_a_hulls_contact_beyond_its_radius():
+    # a uniform hull 30 rows tall on a striped bank, and its reflection (0.9 as bright),
+    # axis at boundary 100; the coarse path lies 10 rows inside the reflection. Within
+    # 6 rows of it the best NCC is ~0.7 (14.9 px off, on the radius' edge); the contact,
+    # 10 rows away, mirrors to NCC 0.99, so a reach of 14 rows takes it; residual 0
+    # (the far axis must match exactly) never does on a noisy frame
+    from detector.water_refine import refine_calm
+
+    rng = np.random.default_rng(0)
+    h, w, axis = 200, 64, 100
+    bank = np.empty((axis, w, 3))
+    stripes = rng.uniform(40, 220, (axis - 30, 1, 3))
+    bank[: axis - 30] = stripes + rng.normal(0, 20, (axis - 30, w, 3))
+    bank[axis - 30 :] = [40.0, 60.0, 160.0]
+    img = np.concatenate([bank, 0.9 * bank[::-1]])[:h] + rng.normal(0, 4.0, (h, w, 3))
+    img = np.clip(img, 0, 255).astype(np.uint8)
+    y0 = np.full(w, axis + 10.0)
+    near = refine_calm(img, y0, 6, 40, 2, 0.3, 6.0)
+    far = refine_calm(img, y0, 6, 40, 2, 0.3, 6.0, reach=14, residual=0.3)
+    strict = refine_calm(img, y0, 6, 40, 2, 0.3, 6.0, reach=14, residual=0.0)
+    assert np.median(np.abs(near - axis)) > 10.0
+    assert np.median(np.abs(far - axis)) < 0.1
+    assert np.array_equal(strict, near)
+    with pytest.raises(ValueError, match="mirror_reach"):
+        WaterEdgeParams(mirror_reach_residual=1.5)
