@@ -8,7 +8,10 @@ regions of a global model, this method finds where water stops, column by column
 Steps (all windows scale with the image: features are computed on a copy
 ``work_width`` pixels wide, and every row count is a fraction of its height ``h``):
 
-0. **Sensor noise** (:mod:`detector.noise`): where the frame's noise is above
+0. **An underexposed frame** (:mod:`detector.exposure`): where the median gray of the
+   frame's lower half is below ``dark_level``, a gamma lifts it to that level (a bank
+   backlit at sunset and its reflection lie under the cues' noise floors).
+   **Sensor noise** (:mod:`detector.noise`): where the frame's noise is above
    ``noise_target`` gray levels, the features of steps 2 and 6 are blurred down to it,
    and in step 2 the share of the noise power above it is taken off the structure
    tensor (white noise adds texture energy everywhere and pulls the anisotropy of the
@@ -110,6 +113,7 @@ import numpy as np
 
 from .base import Outcome, found, not_found, register
 from .curve import to_full_resolution, viterbi_truncated_l1
+from .exposure import lifted_darks
 from .horizon import open_horizon
 from .hypotheses import band_rows, drop_to_water, lift_deep_stretch
 from .mirror import calm_water_test
@@ -204,6 +208,8 @@ def _hypothesis(
 
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
+    # an underexposed frame (a backlit bank at sunset) lifted over the cues' noise floors
+    image, gamma = lifted_darks(image, p.dark_level)
     # sensor noise: the blur that brings it down to noise_target (0 on a clean frame)
     noise = noise_sigma(image) if p.noise_target > 0 else 0.0
     work = min(p.work_width, width)
@@ -217,6 +223,8 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
         return not_found(width, res)
     path, strength, ratio = res
     model = {"kind": "curve", "calm": bool(calm), **mirror, "evidence": strength}
+    if gamma != 1.0:
+        model["dark_gamma"] = round(gamma, 4)
     if strength < p.min_evidence:
         return not_found(width, f"no water edge (evidence {strength:.3f})", model)
     if not calm:

@@ -175,6 +175,13 @@ class WaterEdgeParams:
         5.2-5.6): median 5.46 -> 4.21 px; cropped to 4:3 and resized to 512x384 with
         that noise: 2.77 -> 2.16 px, mean 11.2 -> 9.0. The strip refinement takes the
         blur only.
+    dark_level : float
+        Gray level (0-255) under which the median of the frame's lower half makes it
+        underexposed, and to which a gamma lifts it (:mod:`detector.exposure`; 0: off).
+        30: ``paper-figures``' four backlit sunsets (Fig. 8, lower halves at 5-8) 105-121
+        -> 0.2-0.3 px, that suite's mean 24.6 -> 10.4 px; ``sunset`` mean 0.23 -> 0.16.
+        The Lake Garda frames (58-89, 23-35 three stops under) do not change. At 45 the
+        lift reaches Fig. 11's evening parks too, two of them 4 -> 8 px.
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
@@ -228,6 +235,7 @@ class WaterEdgeParams:
     horizon_share: float = 0.85
     horizon_gap: float = 0.01
     noise_target: float = 1.7
+    dark_level: float = 30.0
 
     def __post_init__(self) -> None:
         if self.work_width < 32:
@@ -241,6 +249,8 @@ class WaterEdgeParams:
             raise ValueError("clip, lam, jump, refine_radius and strip_radius must be > 0")
         if self.mirror_reach < 0 or not 0.0 <= self.mirror_reach_residual <= 1.0:
             raise ValueError("mirror_reach must be >= 0 and mirror_reach_residual in [0, 1]")
+        if not 0.0 <= self.dark_level < 255.0:
+            raise ValueError(f"dark_level must be in [0, 255), got {self.dark_level}")
         if self.noise_target < 0:
             raise ValueError(f"noise_target must be >= 0, got {self.noise_target}")
         if self.mirror_xsigma < 0:

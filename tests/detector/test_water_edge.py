@@ -207,7 +207,9 @@ def test_a_tilted_mirror_stays_calm(slope):
 def test_a_dark_calm_bank_stays_calm(monkeypatch):
     # a sunset: a near-black bank (L* 2-4) mirrored under a bright sky. Its row-varying
     # part is faint, so the check along the line uses a tenth of the NCC's variance
-    # floor (measured 0.57; with the full floor 0.13, under the 0.3 needed: chop, 113 px)
+    # floor (measured 0.57; with the full floor 0.13, under the 0.3 needed: chop, 113 px).
+    # The dark-frame lift (lower half at gray 9, lifted to 30) makes the full floor enough
+    # too, so the floor is checked with the lift off
     sc = make_reflection_scene(
         288,
         704,
@@ -221,7 +223,8 @@ def test_a_dark_calm_bank_stays_calm(monkeypatch):
     assert wl.ok and wl.model["calm"] and wl.model["mirror_row_ncc"] > 0.45
     assert np.mean(np.abs(wl.y - sc.waterline)) < 0.5
     monkeypatch.setattr(mirror, "MIRROR_FLOOR_LINE", mirror.MIRROR_FLOOR)
-    assert not detect(sc.image, "water-edge").model["calm"]
+    assert not detect(sc.image, "water-edge", dark_level=0.0).model["calm"]
+    assert detect(sc.image, "water-edge").model["calm"]
 
 
 def test_strongest_line_takes_the_axis_most_columns_share():
