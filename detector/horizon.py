@@ -22,7 +22,11 @@ The step takes the horizon where four things hold:
    :data:`SKY_EDGE_ROWS`) of the sky's end in ``share`` of the columns (it would
    rather find a far shore's waterline below a straight skyline, or a glitter field's
    edge).
-3. **The path is below it**, by more than ``gap`` of the height in the median column.
+3. **The path is below it**, by more than ``gap`` of the height in the median column;
+   or, where the path is at the horizon but for stretches (a calm sea whose far band
+   is called "not water" under the sun's glitter or towards one side), in stretches at
+   least ``run`` of the width wide in which the sky ends on the line (within twice the
+   tolerance), so a boat or buoy that stands above the horizon keeps its columns.
 4. **What it gives to the water is not darker** than the water under the path (by
    more than ``darker`` L*): far water seen at a grazing angle is brighter than near
    water (+1.4 to +15 L* on the frames the step changes), a far flat coast, a
@@ -75,6 +79,7 @@ def open_horizon(
     gap: float,
     darker: float = 3.0,
     band: float = 0.06,
+    run: float = 0.03,
 ) -> tuple[np.ndarray, int]:
     """Step 5d (module docstring): ``y`` with the horizon where the path runs below it.
 
@@ -90,6 +95,10 @@ def open_horizon(
     darker, band : float
         The rows taken must not be more than ``darker`` L* darker than the ``2 * band * H``
         rows of water under the path.
+    run : float
+        Where the path is at the horizon in the median column, the least width of a
+        stretch below it that is taken, fraction of ``W`` (only columns where the sky
+        ends within twice the tolerance of the line).
 
     Returns
     -------
@@ -112,7 +121,7 @@ def open_horizon(
     # cheap tests first: sky in the columns, without holes above its end, the path well
     # below that end, which is straight (on at most 128 columns, and within twice the
     # tolerance: the least-median line is drawn through two columns only)
-    if np.mean(bottom > 0) < share or not np.median(y - bottom) > gap_rows - tol_rows:
+    if np.mean(bottom > 0) < share or not np.any(y - bottom > gap_rows - tol_rows):
         return y, 0
     if cv2.countNonZero(sky.view(np.uint8)) < SKY_FILL * bottom.sum():
         return y, 0
@@ -128,12 +137,21 @@ def open_horizon(
     if found.status != "ok":
         return y, 0
     line = found.model["a"] * x + found.model["b"]
-    if share_within(bottom, line, tol_rows) < share or not np.median(y - line) > gap_rows:
+    if share_within(bottom, line, tol_rows) < share:
         return y, 0
-    # a boat nearer than the horizon, which meets the water below it, is cut at the
-    # horizon too: where the sky ends above the line, a hull and a low sky that the sky
-    # mask calls too yellow (towards a low sun) look the same to this test
     below = y - line > gap_rows
+    if np.median(y - line) <= gap_rows:
+        # the path is at the horizon but for stretches: only where the sky reaches down
+        # to the line (a boat or buoy nearer than the horizon stands above it and keeps
+        # its columns), in runs at least ``run`` of the width
+        below &= np.abs(bottom - line) <= 2.0 * tol_rows
+        below = _runs_at_least(below, max(1, int(round(run * width))))
+        if not below.any():
+            return y, 0
+    # where the whole path is below the line, a boat nearer than the horizon, which meets
+    # the water below it, is cut at the horizon too: where the sky ends above the line, a
+    # hull and a low sky that the sky mask calls too yellow (towards a low sun) look the
+    # same to this test
     if _darker_than_water(image, line, y, below, band_rows) > darker:
         return y, 0
     return np.where(below, line, y), int(below.sum())
@@ -158,3 +176,19 @@ def _darker_than_water(
     if not taken.any() or not water.any():
         return 0.0
     return float(np.median(lightness[water]) - np.median(lightness[taken]))
+
+
+def _runs_at_least(mask: np.ndarray, n: int) -> np.ndarray:
+    """``mask`` without its runs of ``True`` shorter than ``n`` (1-D).
+
+    Examples
+    --------
+    >>> _runs_at_least(np.array([1, 1, 0, 1, 1, 1, 0, 1], bool), 3).astype(int).tolist()
+    [0, 0, 0, 1, 1, 1, 0, 0]
+    """
+    out = np.zeros_like(mask)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
+    for start, stop in zip(edges[::2], edges[1::2], strict=True):
+        if stop - start >= n:
+            out[start:stop] = True
+    return out

@@ -262,7 +262,7 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     if not calm:  # step 5d: the sky straight down to a horizon above the path
         y, model["horizon_columns"] = open_horizon(
             image, y, p.horizon_tol, p.horizon_share, p.horizon_gap,
-            darker=p.land_darker, band=p.band_frac,
+            darker=p.land_darker, band=p.band_frac, run=p.horizon_run,
         )  # fmt: skip
     return found(np.clip(y, 0.0, float(height)), model, {"water_ratio": ratio})
 

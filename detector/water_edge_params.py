@@ -188,6 +188,12 @@ class WaterEdgeParams:
         than ``horizon_gap * H`` below it take it (share 0: off). 0.01, 0.85, 0.01 (open
         seas 0.90-0.98; Garda's two open horizons 0.71-0.83, its others <= 0.27; a
         city river's straight quay under a pale facade 0.79, refused for its windows).
+    horizon_run : float
+        Step 5d where the path is at the horizon in its median column: stretches below
+        the line at least this share of the width wide, in whose columns the sky ends on
+        the line, take it. 0.03: four open seas of ``backlight`` 2.6-7.3 -> 0.3-1.8 px (the
+        suite 4.17 -> 3.98), one of ``open-water`` 4.0 -> 0.3 px (1.74 -> 1.66); no frame
+        of any suite or of Lake Garda worse.
     """
 
     work_width: int = 320
@@ -234,6 +240,7 @@ class WaterEdgeParams:
     horizon_tol: float = 0.01
     horizon_share: float = 0.85
     horizon_gap: float = 0.01
+    horizon_run: float = 0.03
     noise_target: float = 1.7
     dark_level: float = 30.0
 

@@ -127,3 +127,25 @@ def test_open_horizon_under_a_low_suns_yellow_sky(monkeypatch):
     # with line-robust's own bound (log 2) the mask stops at the yellow band
     monkeypatch.setattr(horizon_module, "SKY_MAX_CHROMA", np.log(2.0))
     assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+
+
+def test_open_horizon_lifts_a_stretch_of_a_path_that_is_mostly_there():
+    # the path is at the horizon in 252 of 352 columns (the median column) and at the far
+    # band's lower edge in a stretch of 80 and in one of 6 (under the run of 3 % of the
+    # width, ~11 columns): the wide stretch takes the line, the narrow one stays
+    img, horizon, far_end = open_sea()
+    y = np.full(img.shape[1], horizon + 0.4)
+    y[200:280], y[100:106] = far_end, far_end
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == 80
+    assert np.all(np.abs(rows[200:280] - horizon) < 1.0)
+    np.testing.assert_array_equal(rows[100:106], y[100:106])
+    np.testing.assert_array_equal(rows[:200], y[:200])
+    # the columns under something standing on the horizon (the sky ends above the line
+    # there: a boat or a buoy nearer than the horizon) keep their rows
+    boat = img.copy()
+    boat[int(horizon) - 12 : int(horizon), 200:240] = (60, 50, 40)
+    rows, n = open_horizon(boat, y, tol=0.01, share=0.85, gap=0.01)
+    assert 36 <= n <= 40  # the sky mask's 1 px blur takes a column or two by the hull
+    np.testing.assert_array_equal(rows[200:240], y[200:240])
+    assert np.all(np.abs(rows[244:280] - horizon) < 1.0)
