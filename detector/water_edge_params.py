@@ -96,9 +96,9 @@ class WaterEdgeParams:
         apart). ``open-water``'s marinas 4.18 -> 3.98 px (mean 6.22 -> 5.46), ``overcast``
         0.297 -> 0.260, ``haze`` 0.372 -> 0.327. At 5.0 the taller hulls of one of the
         three marina scenes stay (``open-water`` 2.49 px, against 1.74); 6.0 moves the demo
-        1.05 -> 1.06. The whole search within 5 px
-        instead (``refine_radius = 5``): the demo 1.05 -> 1.58 (the mirror axis of a near,
-        flared hull lies a few rows off its contact line). 0: off.
+        1.05 -> 1.06. The whole search within 5 px instead (``refine_radius = 5``): the
+        demo 1.05 -> 1.58 (the mirror axis of a near, flared hull lies a few rows off its
+        contact line). 0: off.
     strip_radius : float
         On chop, the half-window within which the path is refined by the water model
         fitted again at full resolution (:mod:`detector.water_refine`), working pixels.
@@ -181,7 +181,7 @@ class WaterEdgeParams:
         30: ``paper-figures``' four backlit sunsets (Fig. 8, lower halves at 5-8) 105-121
         -> 0.2-0.3 px, that suite's mean 24.6 -> 10.4 px; ``sunset`` mean 0.23 -> 0.16.
         The Lake Garda frames (58-89, 23-35 three stops under) do not change. At 45 the
-        lift reaches Fig. 11's evening parks too, two of them 4 -> 8 px.
+        lift reaches Fig. 11's evening parks too, three of them 3.8-6.8 -> 8.1-14.7 px.
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
