@@ -283,18 +283,16 @@ def refine_calm(
     window that spans the hull's top and its reflection's bottom is only fair, and it
     is nearly 1 about their contact.
     """
-    if reach > radius:
-        score_far, rows_far = mirror_axis_scores(image, y0, reach, depth, 5)
-        near = slice(reach - radius, reach + radius + 1)
-        score, rows = score_far[near], rows_far[near]
-    else:
-        score, rows = mirror_axis_scores(image, y0, radius, depth, 5)
+    span = max(radius, reach)  # one NCC table; the near search is its middle rows
+    score_all, rows_all = mirror_axis_scores(image, y0, span, depth, 5)
+    near = slice(span - radius, span + radius + 1)
+    score, rows = score_all[near], rows_all[near]
     y = parabola_peak(score, rows)
     best = score.max(axis=0)
-    if reach > radius:
-        far = (best >= flat_ncc) & (1.0 - score_far.max(axis=0) <= residual * (1.0 - best))
+    if span > radius:
+        far = (best >= flat_ncc) & (1.0 - score_all.max(axis=0) <= residual * (1.0 - best))
         if far.any():
-            y = np.where(far, parabola_peak(score_far, rows_far), y)
+            y = np.where(far, parabola_peak(score_all, rows_all), y)
     flat = best < flat_ncc
     if not flat.any():
         return y

@@ -7,6 +7,7 @@ import pytest
 from detector import detect
 from detector.exposure import dark_frame_gamma, lifted_darks
 from detector.synthetic import make_reflection_scene
+from detector.water_edge import WaterEdgeParams
 from groundtruth.metrics import score_waterline
 
 
@@ -35,8 +36,6 @@ def test_bad_frames_and_levels_are_refused():
         dark_frame_gamma(np.zeros((4, 4, 3), np.float32), 30.0)
     with pytest.raises(ValueError, match="level"):
         dark_frame_gamma(np.zeros((4, 4, 3), np.uint8), 300.0)
-    from detector.water_edge import WaterEdgeParams
-
     with pytest.raises(ValueError, match="dark_level"):
         WaterEdgeParams(dark_level=-1.0)
 
