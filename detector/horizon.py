@@ -25,25 +25,32 @@ The step takes the horizon where four things hold:
 3. **The path is below it**, by more than ``gap`` of the height in the median column;
    or, where the path is at the horizon but for stretches (a calm sea whose far band
    is called "not water" under the sun's glitter or towards one side), in stretches at
-   least ``run`` of the width wide in which the sky ends on the line (within twice the
-   tolerance), so a boat or buoy that stands above the horizon keeps its columns.
+   least ``run`` of the width wide in which the sky ends on the line: within twice the
+   tolerance, and no more than one tolerance above it, but for gaps of
+   :data:`SKY_GAP_FRAC` of the width. A boat or buoy that stands above the horizon, down
+   to a cabin a few rows high, keeps its columns.
 4. **What it gives to the water is not darker** than the water under the path (by
-   more than ``darker`` L*): far water seen at a grazing angle is brighter than near
-   water (+1.4 to +15 L* on the frames the step changes), a far flat coast, a
-   breakwater or a low island standing on the horizon is not.
+   more than ``darker`` L*), as a whole and column by column: far water seen at a
+   grazing angle is brighter than near water (+1.4 to +15 L* on the frames the step
+   changes), a far flat coast, a breakwater or a low island standing on the horizon is
+   not, and neither is the hull of a boat nearer than the horizon whose top is below
+   it (the sky reaches down to the line over such a hull, so only its colour tells).
 
 The columns where the path lies more than ``gap`` below the line then take the line's
-rows. A boat or a buoy nearer than the horizon, which meets the water below it, is cut
-at the horizon too (0.2-0.3 px of the median error on the frames it changes): keeping
-the columns where the sky ends above the line would keep the boats, but also the
-columns towards a low sun, where the sky ends higher.
+rows. Where the whole path is below the line, a boat or a buoy nearer than the horizon,
+which meets the water below it, is cut at the horizon too unless its hull is darker
+than the water (0.2-0.3 px of the median error on the frames it changes): keeping the
+columns where the sky ends above the line would keep the boats, but also the columns
+towards a low sun, where the sky ends higher.
 
-The share of agreeing columns decides: 0.90-0.98 on the open seas the step changes; on
-Lake Garda 0.83 and 0.71 on its two open-horizon frames (708_0, 531_0, whose paths are
-at the horizon already, so nothing changes) and at most 0.27 on the others; 0.79 on a
-city river of ``paper-figures`` whose pale facade the sky mask takes for sky down to a
-straight quay, where the step would be wrong (18 -> ~48 px): the facade's windows leave
-holes in that "sky" (fill 0.38-0.80 on those rivers, 0.96-1.0 under real skies).
+The share of agreeing columns decides: 0.75-0.98 on the open seas the step changes
+(0.75 where boats and an island stand on a fifth of the horizon); on Lake Garda 0.83
+and 0.71 on its two open-horizon frames (708_0, 531_0, whose paths are at the horizon
+already, so nothing changes) and at most 0.27 on the others; 0.79 on a city river of
+``paper-figures`` whose pale facade the sky mask takes for sky down to a straight quay,
+where the step would be wrong (18 -> ~48 px): the facade's windows leave holes in that
+"sky" (fill 0.38-0.80 on those rivers, 0.96-1.0 under real skies), and the fill test
+refuses it whatever the share.
 """
 
 from __future__ import annotations
@@ -69,6 +76,10 @@ SKY_MAX_CHROMA = math.log(3.0)
 #: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
 #: sky has its windows (city rivers of ``paper-figures`` 0.38-0.80).
 SKY_FILL = 0.9
+#: The widest gap, as a share of the width, in the columns where the sky reaches the
+#: horizon that does not break a stretch (3 columns at 704: the sky's end, a whole row,
+#: falls a row short of the tolerance in scattered columns where the line crosses a row).
+SKY_GAP_FRAC = 0.004
 
 
 def open_horizon(
@@ -140,12 +151,20 @@ def open_horizon(
     if share_within(bottom, line, tol_rows) < share:
         return y, 0
     below = y - line > gap_rows
-    if np.median(y - line) <= gap_rows:
+    stretches = np.median(y - line) <= gap_rows
+    least_run = max(1, int(round(run * width)))
+    if stretches:
         # the path is at the horizon but for stretches: only where the sky reaches down
-        # to the line (a boat or buoy nearer than the horizon stands above it and keeps
-        # its columns), in runs at least ``run`` of the width
-        below &= np.abs(bottom - line) <= 2.0 * tol_rows
-        below = _runs_at_least(below, max(1, int(round(run * width))))
+        # to the line, in runs at least ``run`` of the width. A boat or buoy nearer than
+        # the horizon stands above it and keeps its columns, down to a cabin a few rows
+        # high: the sky may end at most ``tol`` above the line (it stops 1-2 rows short
+        # of a sharp horizon), but a gap of a few columns a row further up does not break
+        # a run (the sky's end is a whole row, the line is not)
+        reach = bottom - line
+        below &= np.abs(reach) <= 2.0 * tol_rows
+        near = reach >= -tol_rows
+        gaps = _runs_at_least(~near, max(1, int(round(SKY_GAP_FRAC * width))) + 1)
+        below = _runs_at_least(below & ~gaps, least_run)
         if not below.any():
             return y, 0
     # where the whole path is below the line, a boat nearer than the horizon, which meets
@@ -153,6 +172,13 @@ def open_horizon(
     # hull and a low sky that the sky mask calls too yellow (towards a low sun) look the
     # same to this test
     if _darker_than_water(image, line, y, below, band_rows) > darker:
+        return y, 0
+    # and column by column: a hull whose top is below the horizon leaves the sky reaching
+    # down to the line there, and is darker than the water under it
+    below &= ~_darker_columns(image, line, y, below, band_rows, darker)
+    if stretches:
+        below = _runs_at_least(below, least_run)
+    if not below.any():
         return y, 0
     return np.where(below, line, y), int(below.sum())
 
@@ -176,6 +202,39 @@ def _darker_than_water(
     if not taken.any() or not water.any():
         return 0.0
     return float(np.median(lightness[water]) - np.median(lightness[taken]))
+
+
+def _darker_columns(
+    image: np.ndarray,
+    line: np.ndarray,
+    y: np.ndarray,
+    below: np.ndarray,
+    band_rows: int,
+    darker: float,
+) -> np.ndarray:
+    """Columns of ``below`` whose rows from ``line`` down to ``y`` are darker than their water.
+
+    Per column: the median L* of those rows against that of the ``2 * band_rows`` rows
+    under ``y`` (a row left out next to it); a column is darker when it falls short by
+    more than ``darker``. A column with no rows between the two is not.
+    """
+    height = image.shape[0]
+    out = np.zeros_like(below)
+    cols = np.flatnonzero(below)
+    if cols.size == 0:
+        return out
+    top = int(np.clip(np.floor(line[cols].min()), 0, height - 1))
+    bottom = int(np.clip(np.ceil(y[cols].max()) + 1 + 2 * band_rows, top + 1, height))
+    rows = image[top:bottom, cols].astype(np.float32) / 255.0
+    lightness = cv2.cvtColor(rows, cv2.COLOR_RGB2Lab)[..., 0]
+    r = np.arange(top, bottom)[:, None]
+    taken = (r >= line[cols][None, :]) & (r < y[cols][None, :])
+    water = (r >= y[cols][None, :] + 1) & (r < y[cols][None, :] + 1 + 2 * band_rows)
+    for k, j in enumerate(cols):
+        if taken[:, k].any() and water[:, k].any():
+            gap = np.median(lightness[water[:, k], k]) - np.median(lightness[taken[:, k], k])
+            out[j] = gap > darker
+    return out
 
 
 def _runs_at_least(mask: np.ndarray, n: int) -> np.ndarray:

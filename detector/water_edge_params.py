@@ -185,9 +185,13 @@ class WaterEdgeParams:
     horizon_tol, horizon_share, horizon_gap : float
         Step 5d (:mod:`detector.horizon`): the sky's end and ``line-robust``'s line agree
         within ``horizon_tol * H`` on ``horizon_share`` of the columns, and columns more
-        than ``horizon_gap * H`` below it take it (share 0: off). 0.01, 0.85, 0.01 (open
-        seas 0.90-0.98; Garda's two open horizons 0.71-0.83, its others <= 0.27; a
-        city river's straight quay under a pale facade 0.79, refused for its windows).
+        than ``horizon_gap * H`` below it take it (share 0: off). 0.01, 0.7, 0.01 (open
+        seas 0.75-0.98, the lowest where boats and an island stand on a fifth of the
+        horizon; Garda's two open horizons 0.71-0.83, at the horizon already, its others
+        <= 0.27; a city river's straight quay under a pale facade 0.79, refused for its
+        windows). 0.85 before: with the column-by-column tests of step 5d the lower
+        share mends six more open seas of ``open-water`` (0.9-2.4 -> 0.7-1.4 px), and
+        costs three open seas of its noisy-sensor renders 0.4 -> 0.6-1.0 px.
     horizon_run : float
         Step 5d where the path is at the horizon in its median column: stretches below
         the line at least this share of the width wide, in whose columns the sky ends on
@@ -238,7 +242,7 @@ class WaterEdgeParams:
     bare_anisotropy: float = 0.3
     land_window: float = 0.1
     horizon_tol: float = 0.01
-    horizon_share: float = 0.85
+    horizon_share: float = 0.7
     horizon_gap: float = 0.01
     horizon_run: float = 0.03
     noise_target: float = 1.7

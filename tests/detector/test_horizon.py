@@ -149,3 +149,21 @@ def test_open_horizon_lifts_a_stretch_of_a_path_that_is_mostly_there():
     assert 36 <= n <= 40  # the sky mask's 1 px blur takes a column or two by the hull
     np.testing.assert_array_equal(rows[200:240], y[200:240])
     assert np.all(np.abs(rows[244:280] - horizon) < 1.0)
+
+
+def test_open_horizon_keeps_a_hull_whose_top_is_below_the_horizon():
+    """A boat nearer than the horizon, lower than it: the sky reaches the line above it.
+
+    Only the hull's colour tells it from the far band, column by column: the rows it
+    would give to the water are darker than the water under the path.
+    """
+    img, horizon, far_end = open_sea()
+    top = int(horizon) + 4
+    img[top : int(far_end), 200:230] = (40, 45, 42)  # a dark hull from 4 rows under the line
+    y = np.full(img.shape[1], horizon + 0.4)
+    y[150:280] = far_end  # a stretch of far band, the hull in its middle
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    np.testing.assert_array_equal(rows[200:230], y[200:230])
+    assert np.all(np.abs(rows[150:198] - horizon) < 1.0)
+    assert np.all(np.abs(rows[232:280] - horizon) < 1.0)
+    assert n >= 130 - 30 - 4
