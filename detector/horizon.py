@@ -183,22 +183,34 @@ def open_horizon(
     return np.where(below, line, y), int(below.sum())
 
 
+def _band_lightness(
+    image: np.ndarray, line: np.ndarray, y: np.ndarray, cols: np.ndarray, band_rows: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """L* of the rows around the path in columns ``cols``, and two masks of them.
+
+    Returns ``(lightness, taken, water)``, each ``(rows, len(cols))``: the rows from the
+    line down to the path, and the ``2 * band_rows`` rows under the path (a row left
+    out next to it).
+    """
+    height = image.shape[0]
+    top = int(np.clip(np.floor(line[cols].min()), 0, height - 1))
+    bottom = int(np.clip(np.ceil(y[cols].max()) + 1 + 2 * band_rows, top + 1, height))
+    rows = image[top:bottom, cols].astype(np.float32) / 255.0
+    lightness = cv2.cvtColor(rows, cv2.COLOR_RGB2Lab)[..., 0]
+    r = np.arange(top, bottom)[:, None]
+    taken = (r >= line[cols][None, :]) & (r < y[cols][None, :])
+    water = (r >= y[cols][None, :] + 1) & (r < y[cols][None, :] + 1 + 2 * band_rows)
+    return lightness, taken, water
+
+
 def _darker_than_water(
     image: np.ndarray, line: np.ndarray, y: np.ndarray, below: np.ndarray, band_rows: int
 ) -> float:
     """How much darker (L*) the rows between ``line`` and ``y`` are than the water under ``y``.
 
-    Medians over the columns in ``below``: the rows from the line down to the path, and
-    the ``2 * band_rows`` rows under the path (a row left out next to it).
+    Medians over the columns in ``below`` (:func:`_band_lightness`).
     """
-    height = image.shape[0]
-    top = int(np.clip(np.floor(line[below].min()), 0, height - 1))
-    bottom = int(np.clip(np.ceil(y[below].max()) + 1 + 2 * band_rows, top + 1, height))
-    rows = image[top:bottom, below].astype(np.float32) / 255.0
-    lightness = cv2.cvtColor(rows, cv2.COLOR_RGB2Lab)[..., 0]
-    r = np.arange(top, bottom)[:, None]
-    taken = (r >= line[below][None, :]) & (r < y[below][None, :])
-    water = (r >= y[below][None, :] + 1) & (r < y[below][None, :] + 1 + 2 * band_rows)
+    lightness, taken, water = _band_lightness(image, line, y, np.flatnonzero(below), band_rows)
     if not taken.any() or not water.any():
         return 0.0
     return float(np.median(lightness[water]) - np.median(lightness[taken]))
@@ -214,22 +226,15 @@ def _darker_columns(
 ) -> np.ndarray:
     """Columns of ``below`` whose rows from ``line`` down to ``y`` are darker than their water.
 
-    Per column: the median L* of those rows against that of the ``2 * band_rows`` rows
-    under ``y`` (a row left out next to it); a column is darker when it falls short by
-    more than ``darker``. A column with no rows between the two is not.
+    Per column: the median L* of those rows against that of the water under ``y``
+    (:func:`_band_lightness`); a column is darker when it falls short by more than
+    ``darker``. A column with no rows between the two is not.
     """
-    height = image.shape[0]
     out = np.zeros_like(below)
     cols = np.flatnonzero(below)
     if cols.size == 0:
         return out
-    top = int(np.clip(np.floor(line[cols].min()), 0, height - 1))
-    bottom = int(np.clip(np.ceil(y[cols].max()) + 1 + 2 * band_rows, top + 1, height))
-    rows = image[top:bottom, cols].astype(np.float32) / 255.0
-    lightness = cv2.cvtColor(rows, cv2.COLOR_RGB2Lab)[..., 0]
-    r = np.arange(top, bottom)[:, None]
-    taken = (r >= line[cols][None, :]) & (r < y[cols][None, :])
-    water = (r >= y[cols][None, :] + 1) & (r < y[cols][None, :] + 1 + 2 * band_rows)
+    lightness, taken, water = _band_lightness(image, line, y, cols, band_rows)
     for k, j in enumerate(cols):
         if taken[:, k].any() and water[:, k].any():
             gap = np.median(lightness[water[:, k], k]) - np.median(lightness[taken[:, k], k])
