@@ -80,6 +80,10 @@ SKY_FILL = 0.9
 #: horizon that does not break a stretch (3 columns at 704: the sky's end, a whole row,
 #: falls a row short of the tolerance in scattered columns where the line crosses a row).
 SKY_GAP_FRAC = 0.004
+#: Widest frame that step 5d tests as it is; a wider one is tested on a copy this wide
+#: (the sky mask's smoothness is a gradient per pixel: an open sea's far band 1920 px
+#: wide is smooth enough to pass for sky, and ``line-robust`` then takes its lower edge).
+HORIZON_WORK_WIDTH = 704
 
 
 def open_horizon(
@@ -93,6 +97,11 @@ def open_horizon(
     run: float = 0.03,
 ) -> tuple[np.ndarray, int]:
     """Step 5d (module docstring): ``y`` with the horizon where the path runs below it.
+
+    A frame wider than :data:`HORIZON_WORK_WIDTH` is tested on a copy that wide (an area
+    resize), and the columns the copy gives to the line take it at full resolution:
+    ``line-robust``'s line on the full frame where it agrees with the copy's within the
+    tolerance in the median column (the finer of the two), else the copy's.
 
     Parameters
     ----------
@@ -123,6 +132,49 @@ def open_horizon(
         raise ValueError(f"y must be ({width},), got {y.shape}")
     if width < 16 or share <= 0.0:
         return y, 0
+    if width <= HORIZON_WORK_WIDTH:
+        rows, n, _ = _horizon_at(image, y, tol, share, gap, darker, band, run)
+        return rows, n
+    # a wide frame: the tests on a copy HORIZON_WORK_WIDTH wide, the line in full
+    scale = HORIZON_WORK_WIDTH / width
+    small_rows = max(16, int(round(height * scale)))
+    small = cv2.resize(image, (HORIZON_WORK_WIDTH, small_rows), interpolation=cv2.INTER_AREA)
+    row_scale = small_rows / height
+    y_row = cv2.resize(
+        y[None, :].astype(np.float32), (HORIZON_WORK_WIDTH, 1), interpolation=cv2.INTER_AREA
+    )
+    y_small = y_row[0].astype(np.float64) * row_scale
+    rows_small, n, ab = _horizon_at(small, y_small, tol, share, gap, darker, band, run)
+    if n == 0:
+        return y, 0
+    x = np.arange(width) + 0.5
+    line = (ab[0] * scale * x + ab[1]) / row_scale
+    # the frame's own line where it agrees with the copy's: it is the finer of the two
+    found = get_detector("line-robust")(image)
+    if found.status == "ok":
+        own = found.model["a"] * x + found.model["b"]
+        if np.median(np.abs(own - line)) <= max(tol * height, SKY_EDGE_ROWS):
+            line = own
+    took = (rows_small != y_small)[np.minimum((x * scale).astype(np.intp), HORIZON_WORK_WIDTH - 1)]
+    below = took & (y - line > gap * height)
+    return np.where(below, line, y), int(below.sum())
+
+
+def _horizon_at(
+    image: np.ndarray,
+    y: np.ndarray,
+    tol: float,
+    share: float,
+    gap: float,
+    darker: float,
+    band: float,
+    run: float,
+) -> tuple[np.ndarray, int, tuple[float, float] | None]:
+    """:func:`open_horizon` on a frame at most :data:`HORIZON_WORK_WIDTH` wide.
+
+    Also returns ``line-robust``'s line ``(a, b)`` where columns took it (else None).
+    """
+    height, width = image.shape[:2]
     # the sky mask stops up to 2-3 rows above a sharp horizon (its 1 px blur and 3 x 3
     # Sobel), whatever the frame's size: the tolerance is at least that
     tol_rows, gap_rows = max(tol * height, SKY_EDGE_ROWS), gap * height
@@ -133,23 +185,23 @@ def open_horizon(
     # below that end, which is straight (on at most 128 columns, and within twice the
     # tolerance: the least-median line is drawn through two columns only)
     if np.mean(bottom > 0) < share or not np.any(y - bottom > gap_rows - tol_rows):
-        return y, 0
+        return y, 0, None
     if cv2.countNonZero(sky.view(np.uint8)) < SKY_FILL * bottom.sum():
-        return y, 0
+        return y, 0, None
     x = np.arange(width) + 0.5
     some = np.linspace(0, width - 1, min(width, 128)).astype(np.intp)
     a, b = lmeds_line(bottom[some], x=x[some])
     if share_within(bottom, a * x + b, 2.0 * tol_rows) < share:
-        return y, 0
+        return y, 0, None
     # the line method, only where the tests got this far; its line in every column (it
     # leaves out the columns where the line runs through what its sky mask holds: a
     # bright band along a sunlit horizon)
     found = get_detector("line-robust")(image)
     if found.status != "ok":
-        return y, 0
+        return y, 0, None
     line = found.model["a"] * x + found.model["b"]
     if share_within(bottom, line, tol_rows) < share:
-        return y, 0
+        return y, 0, None
     below = y - line > gap_rows
     stretches = np.median(y - line) <= gap_rows
     least_run = max(1, int(round(run * width)))
@@ -166,21 +218,22 @@ def open_horizon(
         gaps = _runs_at_least(~near, max(1, int(round(SKY_GAP_FRAC * width))) + 1)
         below = _runs_at_least(below & ~gaps, least_run)
         if not below.any():
-            return y, 0
+            return y, 0, None
     # where the whole path is below the line, a boat nearer than the horizon, which meets
     # the water below it, is cut at the horizon too: where the sky ends above the line, a
     # hull and a low sky that the sky mask calls too yellow (towards a low sun) look the
     # same to this test
     if _darker_than_water(image, line, y, below, band_rows) > darker:
-        return y, 0
+        return y, 0, None
     # and column by column: a hull whose top is below the horizon leaves the sky reaching
     # down to the line there, and is darker than the water under it
     below &= ~_darker_columns(image, line, y, below, band_rows, darker)
     if stretches:
         below = _runs_at_least(below, least_run)
     if not below.any():
-        return y, 0
-    return np.where(below, line, y), int(below.sum())
+        return y, 0, None
+    ab = (float(found.model["a"]), float(found.model["b"]))
+    return np.where(below, line, y), int(below.sum()), ab
 
 
 def _band_lightness(

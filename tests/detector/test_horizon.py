@@ -1,5 +1,6 @@
 """``water-edge`` step 5d: an open horizon above a far band that the water models refuse."""
 
+import cv2
 import numpy as np
 import pytest
 
@@ -167,3 +168,21 @@ def test_open_horizon_keeps_a_hull_whose_top_is_below_the_horizon():
     assert np.all(np.abs(rows[150:198] - horizon) < 1.0)
     assert np.all(np.abs(rows[232:280] - horizon) < 1.0)
     assert n >= 130 - 30 - 4
+
+
+def test_a_wide_frame_is_tested_on_a_copy_and_takes_the_line_in_full():
+    """A soft frame 1920 px wide (upscaled): the step runs on a 704 px copy.
+
+    On the full frame the tests are in pixels (the sky mask's gradient, ``line-robust``'s
+    windows), and the step did not fire on this one; on the copy it does, and the rows
+    it gives the full frame are the horizon's.
+    """
+    img, horizon, far_end = open_sea(352)
+    big = cv2.resize(img, (1920, round(img.shape[0] * 1920 / 352)), interpolation=cv2.INTER_LINEAR)
+    zoom = big.shape[0] / img.shape[0]
+    y = np.full(big.shape[1], far_end * zoom)
+    y[:300] = (horizon + 0.1) * zoom  # already there: kept
+    rows, n = open_horizon(big, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == big.shape[1] - 300
+    np.testing.assert_array_equal(rows[:300], y[:300])
+    assert np.median(np.abs(rows[300:] - horizon * zoom)) < 1.0
