@@ -84,6 +84,12 @@ SKY_GAP_FRAC = 0.004
 #: (the sky mask's smoothness is a gradient per pixel: an open sea's far band 1920 px
 #: wide is smooth enough to pass for sky, and ``line-robust`` then takes its lower edge).
 HORIZON_WORK_WIDTH = 704
+#: A copy shorter than this is not made (``line-robust`` finds no line in ~36 rows): a
+#: wide, short frame is tested as it is.
+MIN_COPY_ROWS = 64
+#: The least width, as a share of the frame's, of a stretch that the column-by-column
+#: darkness test keeps or refuses (a hull is tens of columns wide).
+VETO_FRAC = 0.01
 
 
 def open_horizon(
@@ -99,9 +105,11 @@ def open_horizon(
     """Step 5d (module docstring): ``y`` with the horizon where the path runs below it.
 
     A frame wider than :data:`HORIZON_WORK_WIDTH` is tested on a copy that wide (an area
-    resize), and the columns the copy gives to the line take it at full resolution:
-    ``line-robust``'s line on the full frame where it agrees with the copy's within the
-    tolerance in the median column (the finer of the two), else the copy's.
+    resize; not where the copy would be under :data:`MIN_COPY_ROWS` rows), and the
+    columns the copy gives to the line take it at full resolution, where the path there
+    lies more than ``gap`` below it: ``line-robust``'s line on the full frame where it
+    agrees with the copy's within two of the copy's rows in the median column (the finer
+    of the two), else the copy's.
 
     Parameters
     ----------
@@ -114,11 +122,13 @@ def open_horizon(
         the path must lie, fraction of ``H``.
     darker, band : float
         The rows taken must not be more than ``darker`` L* darker than the ``2 * band * H``
-        rows of water under the path.
+        rows of water under the path, as a whole and column by column (where the whole
+        path is below the line, in runs of at least :data:`VETO_FRAC` of the width).
     run : float
         Where the path is at the horizon in the median column, the least width of a
         stretch below it that is taken, fraction of ``W`` (only columns where the sky
-        ends within twice the tolerance of the line).
+        ends within twice the tolerance of the line and no more than one tolerance above
+        it, but for gaps of :data:`SKY_GAP_FRAC` of the width).
 
     Returns
     -------
@@ -132,30 +142,31 @@ def open_horizon(
         raise ValueError(f"y must be ({width},), got {y.shape}")
     if width < 16 or share <= 0.0:
         return y, 0
-    if width <= HORIZON_WORK_WIDTH:
-        rows, n, _ = _horizon_at(image, y, tol, share, gap, darker, band, run)
+    scale = HORIZON_WORK_WIDTH / width
+    small_rows = int(round(height * scale))
+    if width <= HORIZON_WORK_WIDTH or small_rows < MIN_COPY_ROWS:
+        rows, n, _, _ = _horizon_at(image, y, tol, share, gap, darker, band, run)
         return rows, n
     # a wide frame: the tests on a copy HORIZON_WORK_WIDTH wide, the line in full
-    scale = HORIZON_WORK_WIDTH / width
-    small_rows = max(16, int(round(height * scale)))
     small = cv2.resize(image, (HORIZON_WORK_WIDTH, small_rows), interpolation=cv2.INTER_AREA)
     row_scale = small_rows / height
     y_row = cv2.resize(
         y[None, :].astype(np.float32), (HORIZON_WORK_WIDTH, 1), interpolation=cv2.INTER_AREA
     )
     y_small = y_row[0].astype(np.float64) * row_scale
-    rows_small, n, ab = _horizon_at(small, y_small, tol, share, gap, darker, band, run)
+    _, n, ab, took_small = _horizon_at(small, y_small, tol, share, gap, darker, band, run)
     if n == 0:
         return y, 0
     x = np.arange(width) + 0.5
     line = (ab[0] * scale * x + ab[1]) / row_scale
-    # the frame's own line where it agrees with the copy's: it is the finer of the two
+    # the frame's own line where it agrees with the copy's within two of the copy's rows
+    # (it is the finer of the two; the copy's is good to about a row)
     found = get_detector("line-robust")(image)
     if found.status == "ok":
         own = found.model["a"] * x + found.model["b"]
-        if np.median(np.abs(own - line)) <= max(tol * height, SKY_EDGE_ROWS):
+        if np.median(np.abs(own - line)) <= 2.0 / row_scale:
             line = own
-    took = (rows_small != y_small)[np.minimum((x * scale).astype(np.intp), HORIZON_WORK_WIDTH - 1)]
+    took = took_small[np.minimum((x * scale).astype(np.intp), HORIZON_WORK_WIDTH - 1)]
     below = took & (y - line > gap * height)
     return np.where(below, line, y), int(below.sum())
 
@@ -169,10 +180,11 @@ def _horizon_at(
     darker: float,
     band: float,
     run: float,
-) -> tuple[np.ndarray, int, tuple[float, float] | None]:
-    """:func:`open_horizon` on a frame at most :data:`HORIZON_WORK_WIDTH` wide.
+) -> tuple[np.ndarray, int, tuple[float, float] | None, np.ndarray | None]:
+    """:func:`open_horizon` on the frame as it is.
 
-    Also returns ``line-robust``'s line ``(a, b)`` where columns took it (else None).
+    Also returns ``line-robust``'s line ``(a, b)`` and the columns that took it (both
+    None where none did).
     """
     height, width = image.shape[:2]
     # the sky mask stops up to 2-3 rows above a sharp horizon (its 1 px blur and 3 x 3
@@ -185,25 +197,25 @@ def _horizon_at(
     # below that end, which is straight (on at most 128 columns, and within twice the
     # tolerance: the least-median line is drawn through two columns only)
     if np.mean(bottom > 0) < share or not np.any(y - bottom > gap_rows - tol_rows):
-        return y, 0, None
+        return y, 0, None, None
     if cv2.countNonZero(sky.view(np.uint8)) < SKY_FILL * bottom.sum():
-        return y, 0, None
+        return y, 0, None, None
     x = np.arange(width) + 0.5
     some = np.linspace(0, width - 1, min(width, 128)).astype(np.intp)
     a, b = lmeds_line(bottom[some], x=x[some])
     if share_within(bottom, a * x + b, 2.0 * tol_rows) < share:
-        return y, 0, None
+        return y, 0, None, None
     # the line method, only where the tests got this far; its line in every column (it
     # leaves out the columns where the line runs through what its sky mask holds: a
     # bright band along a sunlit horizon)
     found = get_detector("line-robust")(image)
     if found.status != "ok":
-        return y, 0, None
+        return y, 0, None, None
     line = found.model["a"] * x + found.model["b"]
     if share_within(bottom, line, tol_rows) < share:
-        return y, 0, None
+        return y, 0, None, None
     below = y - line > gap_rows
-    stretches = np.median(y - line) <= gap_rows
+    stretches = bool(np.nanmedian(y - line) <= gap_rows)
     least_run = max(1, int(round(run * width)))
     if stretches:
         # the path is at the horizon but for stretches: only where the sky reaches down
@@ -218,22 +230,28 @@ def _horizon_at(
         gaps = _runs_at_least(~near, max(1, int(round(SKY_GAP_FRAC * width))) + 1)
         below = _runs_at_least(below & ~gaps, least_run)
         if not below.any():
-            return y, 0, None
+            return y, 0, None, None
     # where the whole path is below the line, a boat nearer than the horizon, which meets
     # the water below it, is cut at the horizon too: where the sky ends above the line, a
     # hull and a low sky that the sky mask calls too yellow (towards a low sun) look the
     # same to this test
     if _darker_than_water(image, line, y, below, band_rows) > darker:
-        return y, 0, None
+        return y, 0, None, None
     # and column by column: a hull whose top is below the horizon leaves the sky reaching
     # down to the line there, and is darker than the water under it
-    below &= ~_darker_columns(image, line, y, below, band_rows, darker)
+    veto = _darker_columns(image, line, y, below, band_rows, darker)
     if stretches:
-        below = _runs_at_least(below, least_run)
+        below = _runs_at_least(below & ~veto, least_run)
+    else:
+        # where the whole path is below the line, in runs at least a hundredth of the
+        # width wide, darker or not: a far band close to the threshold would otherwise
+        # leave single columns at its lower edge, or single columns lifted off it
+        coherent = max(3, int(round(VETO_FRAC * width)))
+        below = _runs_at_least(below & ~_runs_at_least(veto, coherent), coherent)
     if not below.any():
-        return y, 0, None
+        return y, 0, None, None
     ab = (float(found.model["a"]), float(found.model["b"]))
-    return np.where(below, line, y), int(below.sum()), ab
+    return np.where(below, line, y), int(below.sum()), ab, below
 
 
 def _band_lightness(

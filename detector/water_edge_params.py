@@ -195,9 +195,10 @@ class WaterEdgeParams:
     horizon_run : float
         Step 5d where the path is at the horizon in its median column: stretches below
         the line at least this share of the width wide, in whose columns the sky ends on
-        the line, take it. 0.03: four open seas of ``backlight`` 2.6-7.3 -> 0.3-1.8 px (the
-        suite 4.17 -> 3.98), one of ``open-water`` 4.0 -> 0.3 px (1.74 -> 1.66); no frame
-        of any suite or of Lake Garda worse.
+        the line (no more than ``horizon_tol * H`` above it), take it. 0.03: four open
+        seas of ``backlight`` 2.6-7.3 -> 0.3-1.8 px (the suite 4.17 -> 3.98), one of
+        ``open-water`` 4.0 -> 0.3 px (1.74 -> 1.66); no frame of any suite or of Lake
+        Garda worse.
     """
 
     work_width: int = 320

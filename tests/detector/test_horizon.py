@@ -186,3 +186,37 @@ def test_a_wide_frame_is_tested_on_a_copy_and_takes_the_line_in_full():
     assert n == big.shape[1] - 300
     np.testing.assert_array_equal(rows[:300], y[:300])
     assert np.median(np.abs(rows[300:] - horizon * zoom)) < 1.0
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_column_test_keeps_or_refuses_whole_stretches(seed):
+    """A far band near the darkness threshold, textured column by column.
+
+    Where the whole path is below the line, the columns that keep their rows and those
+    that take the line come in runs at least 1 % of the width wide (7 at 704), not in
+    single columns of the far band's full depth.
+    """
+    img, horizon, far_end = open_sea(704, far=(90, 104, 118), seed=seed)
+    rng = np.random.default_rng(seed + 10)
+    band = img[int(horizon) + 1 : int(far_end)].astype(float)
+    band += rng.normal(0, 6, (1, img.shape[1], 1))
+    img[int(horizon) + 1 : int(far_end)] = np.clip(band, 0, 255).astype(np.uint8)
+    y = np.full(img.shape[1], far_end)
+    rows, n = open_horizon(img, y, tol=0.01, share=0.7, gap=0.01)
+    lifted = rows != y
+    for start, stop in _runs(lifted) + _runs(~lifted):
+        assert stop - start >= 7 or (start, stop) == (0, img.shape[1])
+
+
+def test_a_wide_short_frame_is_tested_as_it_is():
+    """1920 x 60: a 704 px copy would be 22 rows, too few for ``line-robust``."""
+    img, horizon, far_end = open_sea(352)
+    wide = cv2.resize(img, (1920, 60), interpolation=cv2.INTER_AREA)
+    zoom = 60 / img.shape[0]
+    rows, n = open_horizon(wide, np.full(1920, far_end * zoom), tol=0.01, share=0.85, gap=0.01)
+    assert n == 1920 and np.median(np.abs(rows - horizon * zoom)) < 0.5
