@@ -235,11 +235,14 @@ def _horizon_at(
     # the water below it, is cut at the horizon too: where the sky ends above the line, a
     # hull and a low sky that the sky mask calls too yellow (towards a low sun) look the
     # same to this test
-    if _darker_than_water(image, line, y, below, band_rows) > darker:
+    cols = np.flatnonzero(below)
+    lightness = _band_lightness(image, line, y, cols, band_rows)
+    if _pooled_shortfall(*lightness) > darker:
         return y, 0, None, None
     # and column by column: a hull whose top is below the horizon leaves the sky reaching
     # down to the line there, and is darker than the water under it
-    veto = _darker_columns(image, line, y, below, band_rows, darker)
+    veto = np.zeros_like(below)
+    veto[cols] = _column_shortfalls(*lightness) > darker
     if stretches:
         below = _runs_at_least(below & ~veto, least_run)
     else:
@@ -274,42 +277,23 @@ def _band_lightness(
     return lightness, taken, water
 
 
-def _darker_than_water(
-    image: np.ndarray, line: np.ndarray, y: np.ndarray, below: np.ndarray, band_rows: int
-) -> float:
-    """How much darker (L*) the rows between ``line`` and ``y`` are than the water under ``y``.
+def _pooled_shortfall(lightness: np.ndarray, taken: np.ndarray, water: np.ndarray) -> float:
+    """How much darker (L*) the taken rows are than the water, medians over all columns.
 
-    Medians over the columns in ``below`` (:func:`_band_lightness`).
+    The arrays are :func:`_band_lightness`'s; 0 where either mask is empty.
     """
-    lightness, taken, water = _band_lightness(image, line, y, np.flatnonzero(below), band_rows)
     if not taken.any() or not water.any():
         return 0.0
     return float(np.median(lightness[water]) - np.median(lightness[taken]))
 
 
-def _darker_columns(
-    image: np.ndarray,
-    line: np.ndarray,
-    y: np.ndarray,
-    below: np.ndarray,
-    band_rows: int,
-    darker: float,
-) -> np.ndarray:
-    """Columns of ``below`` whose rows from ``line`` down to ``y`` are darker than their water.
-
-    Per column: the median L* of those rows against that of the water under ``y``
-    (:func:`_band_lightness`); a column is darker when it falls short by more than
-    ``darker``. A column with no rows between the two is not.
-    """
-    out = np.zeros_like(below)
-    cols = np.flatnonzero(below)
-    if cols.size == 0:
-        return out
-    lightness, taken, water = _band_lightness(image, line, y, cols, band_rows)
-    for k, j in enumerate(cols):
+def _column_shortfalls(lightness: np.ndarray, taken: np.ndarray, water: np.ndarray) -> np.ndarray:
+    """:func:`_pooled_shortfall` per column, ``(len(cols),)``; -inf where a mask is empty."""
+    out = np.full(lightness.shape[1], -np.inf)
+    for k in range(lightness.shape[1]):
         if taken[:, k].any() and water[:, k].any():
-            gap = np.median(lightness[water[:, k], k]) - np.median(lightness[taken[:, k], k])
-            out[j] = gap > darker
+            column = lightness[:, k]
+            out[k] = np.median(column[water[:, k]]) - np.median(column[taken[:, k]])
     return out
 
 
