@@ -11,24 +11,28 @@ and ``line-robust`` finds that line within a pixel or two (0.2-1.4 px on those f
 The step takes the horizon where four things hold:
 
 1. **The sky ends on a straight line, and has no holes.** The sky of
-   :func:`detector.sky.sky_mask` (bright, smooth, connected to the top border, and
-   neutral to yellowish: eq. (5) up to :data:`SKY_MAX_CHROMA`) reaches down in at least
+   :func:`detector.sky.sky_mask` (bright, smooth, connected to the top border, and up
+   to orange: eq. (5) up to :data:`OPEN_SKY_MAX_CHROMA`) reaches down in at least
    ``share`` of the columns and ends there within twice ``tol`` of the height of one
-   line (least median of residuals, :func:`detector.mirror.lmeds_line`). A skyline of
-   trees, buildings or mountains is not straight; a boat or buoy standing on the
-   horizon takes its own columns out of the share. The mask holds :data:`SKY_FILL` of
-   the pixels above its end: a pale facade that it takes for sky leaves its windows out.
+   line (least median of residuals, :func:`detector.mirror.lmeds_line`), or runs on
+   more than :data:`SKY_RUN_ON_TOLS` tolerances below it (into glitter or a bright far
+   band: nothing stands on the horizon there either). A skyline of trees, buildings or
+   mountains is not straight; a boat or buoy standing on the horizon takes its own
+   columns out of the share. The mask holds :data:`SKY_FILL` of the pixels above its
+   end: a pale facade that it takes for sky leaves its windows out.
 2. **``line-robust`` agrees.** Its line lies within ``tol`` of the height (at least
-   :data:`SKY_EDGE_ROWS`) of the sky's end in ``share`` of the columns (it would
-   rather find a far shore's waterline below a straight skyline, or a glitter field's
-   edge).
+   :data:`SKY_EDGE_ROWS`) of the sky's end, or the sky runs on below it as above, in
+   ``share`` of the columns (it would rather find a far shore's waterline below a
+   straight skyline, or a glitter field's edge).
 3. **The path is below it**, by more than ``gap`` of the height in the median column;
    or, where the path is at the horizon but for stretches (a calm sea whose far band
    is called "not water" under the sun's glitter or towards one side), in stretches at
    least ``run`` of the width wide in which the sky ends on the line: within twice the
    tolerance, and no more than one tolerance above it, but for gaps of
-   :data:`SKY_GAP_FRAC` of the width. A boat or buoy that stands above the horizon, down
-   to a cabin a few rows high, keeps its columns.
+   :data:`SKY_GAP_FRAC` of the width (here the sky of the stricter bound
+   :data:`SKY_MAX_CHROMA`, but for runs of :data:`OPEN_SKY_RUN_FRAC` of the width). A
+   boat or buoy that stands above the horizon, down to a cabin a few rows high, keeps
+   its columns.
 4. **What it gives to the water is not darker** than the water under the path (by
    more than ``darker`` L*), as a whole and column by column: far water seen at a
    grazing angle is brighter than near water (+1.4 to +15 L* on the frames the step
@@ -61,17 +65,34 @@ import cv2
 import numpy as np
 
 from .base import get_detector
-from .mirror import lmeds_line, share_within
+from .mirror import lmeds_line
 from .sky import sky_bottom, sky_mask
 
 #: Rows by which the sky mask may stop short of a sharp horizon (the smallest tolerance).
 SKY_EDGE_ROWS = 3.0
-#: The sky mask's bound on eq. (5) here: ``log 3``, where ``line-robust`` uses ``log 2``.
-#: A low sun's sky is yellow near the horizon (0.69-1.04 in the band that ``log 2``
-#: leaves out on the open seas at 5-8 deg of sun, a tenth of the height), and daylit
-#: foliage (1.0-1.4), which the looser bound may let in, still has to end on a straight
-#: line and leave no holes.
+#: The sky mask's bound on eq. (5) for the columns of a stretch: ``log 3``, where
+#: ``line-robust`` uses ``log 2``. A low sun's sky is yellow near the horizon (0.69-1.04
+#: in the band that ``log 2`` leaves out on the open seas at 5-8 deg of sun, a tenth of
+#: the height), and daylit foliage (1.0-1.4), which the looser bound may let in, still
+#: has to end on a straight line and leave no holes.
 SKY_MAX_CHROMA = math.log(3.0)
+#: The bound for the tests of the whole frame (does the sky end on a straight line, does
+#: ``line-robust`` agree with it): ``log 8``. A sky towards a sun a few degrees high is
+#: orange down to the horizon (eq. (5) 1.2-2.0 in its lowest tenth on the backlit open
+#: seas at 3-8 deg of sun), and the mask would stop in a dome over the horizon under the
+#: sun. Without a bound a far band that mirrors such a sky joins it too (an open sea at
+#: 5 deg, 0.8 -> 9.5 px).
+OPEN_SKY_MAX_CHROMA = math.log(8.0)
+#: Where the two masks' ends differ, the columns of a stretch (condition 3) follow the
+#: :data:`OPEN_SKY_MAX_CHROMA` mask only in runs at least this share of the width wide (an
+#: orange sky), and the :data:`SKY_MAX_CHROMA` one elsewhere: a beige cabin over the
+#: horizon is bright and smooth as well, and would take its boat's columns to the sky.
+OPEN_SKY_RUN_FRAC = 0.1
+#: Tolerances beyond which the sky, where it runs on below the line, counts as agreeing
+#: with it: glitter under the sun or a bright far band that the mask takes for sky, with
+#: nothing standing on the horizon there (a line tilted a few rows above the sky's end
+#: still disagrees).
+SKY_RUN_ON_TOLS = 4.0
 #: Least share of the pixels above the sky's end that the sky mask holds: a sky has no
 #: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
 #: sky has its windows (city rivers of ``paper-figures`` 0.38-0.80).
@@ -191,7 +212,9 @@ def _horizon_at(
     # Sobel), whatever the frame's size: the tolerance is at least that
     tol_rows, gap_rows = max(tol * height, SKY_EDGE_ROWS), gap * height
     band_rows = max(1, int(round(band * height)))
-    sky = sky_mask(image, max_chroma=SKY_MAX_CHROMA)
+    # the whole frame's tests on a sky mask with a looser colour bound (an orange sky
+    # towards a low sun), the columns of a stretch on the stricter one (module constants)
+    sky = sky_mask(image, max_chroma=OPEN_SKY_MAX_CHROMA)
     bottom = sky_bottom(sky).astype(np.float64)  # 0: no sky in the column
     # cheap tests first: sky in the columns, without holes above its end, the path well
     # below that end, which is straight (on at most 128 columns, and within twice the
@@ -203,7 +226,7 @@ def _horizon_at(
     x = np.arange(width) + 0.5
     some = np.linspace(0, width - 1, min(width, 128)).astype(np.intp)
     a, b = lmeds_line(bottom[some], x=x[some])
-    if share_within(bottom, a * x + b, 2.0 * tol_rows) < share:
+    if _share_on_line(bottom, a * x + b, 2.0 * tol_rows, tol_rows) < share:
         return y, 0, None, None
     # the line method, only where the tests got this far; its line in every column (it
     # leaves out the columns where the line runs through what its sky mask holds: a
@@ -212,12 +235,13 @@ def _horizon_at(
     if found.status != "ok":
         return y, 0, None, None
     line = found.model["a"] * x + found.model["b"]
-    if share_within(bottom, line, tol_rows) < share:
+    if _share_on_line(bottom, line, tol_rows, tol_rows) < share:
         return y, 0, None, None
     below = y - line > gap_rows
     stretches = bool(np.nanmedian(y - line) <= gap_rows)
     least_run = max(1, int(round(run * width)))
     if stretches:
+        bottom = _stretch_sky_end(image, bottom, tol_rows)
         # the path is at the horizon but for stretches: only where the sky reaches down
         # to the line, in runs at least ``run`` of the width. A boat or buoy nearer than
         # the horizon stands above it and keeps its columns, down to a cabin a few rows
@@ -255,6 +279,32 @@ def _horizon_at(
         return y, 0, None, None
     ab = (float(found.model["a"]), float(found.model["b"]))
     return np.where(below, line, y), int(below.sum()), ab, below
+
+
+def _stretch_sky_end(image: np.ndarray, open_end: np.ndarray, tol_rows: float) -> np.ndarray:
+    """The sky's end per column for the stretches: :data:`OPEN_SKY_MAX_CHROMA`'s mask's
+    (``open_end``) where it differs from :data:`SKY_MAX_CHROMA`'s by more than ``tol_rows``
+    in runs of :data:`OPEN_SKY_RUN_FRAC` of the width, the stricter mask's elsewhere."""
+    strict = sky_bottom(sky_mask(image, max_chroma=SKY_MAX_CHROMA)).astype(np.float64)
+    differs = np.abs(strict - open_end) > tol_rows
+    wide = _runs_at_least(differs, max(1, int(round(OPEN_SKY_RUN_FRAC * image.shape[1]))))
+    return np.where(differs & ~wide, strict, open_end)
+
+
+def _share_on_line(bottom: np.ndarray, line: np.ndarray, within: float, tol_rows: float) -> float:
+    """Share of the columns whose sky ends within ``within`` rows of ``line``, or runs on
+    more than :data:`SKY_RUN_ON_TOLS` times ``tol_rows`` below it (``bottom``: the row
+    below each column's lowest sky pixel, 0 where it has none).
+
+    Examples
+    --------
+    >>> bottom = np.array([50.0, 51.0, 80.0, 40.0, 0.0])
+    >>> float(_share_on_line(bottom, np.full(5, 50.0), 3.0, 3.0))
+    0.6
+    """
+    off = bottom - line
+    on = (np.abs(off) <= within) | ((bottom > 0) & (off > SKY_RUN_ON_TOLS * tol_rows))
+    return float(np.mean(on))
 
 
 def _band_lightness(

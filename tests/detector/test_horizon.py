@@ -127,7 +127,51 @@ def test_open_horizon_under_a_low_suns_yellow_sky(monkeypatch):
     assert n == img.shape[1] and np.all(np.abs(rows - horizon) < 1.0)
     # with line-robust's own bound (log 2) the mask stops at the yellow band
     monkeypatch.setattr(horizon_module, "SKY_MAX_CHROMA", np.log(2.0))
+    monkeypatch.setattr(horizon_module, "OPEN_SKY_MAX_CHROMA", np.log(2.0))
     assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+
+
+def test_open_horizon_under_an_orange_sky_towards_a_sun_a_few_degrees_high(monkeypatch):
+    """The sky orange down to the horizon (eq. 5 ~1.8, over the stricter bound of log 3)."""
+    import detector.horizon as horizon_module
+
+    img, horizon, far_end = open_sea()
+    sky = slice(0, int(horizon))
+    ramp = np.linspace(0.0, 1.0, int(horizon))[:, None, None] ** 2  # orange towards the sea
+    orange = np.array([235.0, 140.0, 70.0])  # (R + 20)(G + 15) / (B + 11)^2 ~ 6.0
+    img[sky] = ((1 - ramp) * img[sky] + ramp * orange).astype(np.uint8)
+    y = np.full(img.shape[1], far_end)
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == img.shape[1] and np.all(np.abs(rows - horizon) < 1.0)
+    # on the stricter mask the sky ends 7 rows up, over the tolerance of 3: not on the line
+    monkeypatch.setattr(horizon_module, "OPEN_SKY_MAX_CHROMA", horizon_module.SKY_MAX_CHROMA)
+    assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+
+
+def test_open_horizon_where_the_sky_mask_runs_on_into_glitter():
+    """Warm glitter under the sun joins the sky in a third of the columns: still open."""
+    img, horizon, far_end = open_sea()
+    # as bright as the sky at the horizon (so the mask runs on into it), smooth, and too
+    # warm for line-robust's own mask (eq. (5) ~1.3 > log 2), which stops at the horizon
+    glitter = np.array([215.0, 175.0, 100.0])
+    img[int(horizon) : int(far_end) + 20, 120:240] = glitter
+    y = np.full(img.shape[1], far_end)
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == img.shape[1] and np.all(np.abs(rows - horizon) < 1.0)
+
+
+def test_open_horizon_keeps_a_boat_whose_beige_cabin_joins_the_sky():
+    """In a stretch, a cabin that the colour-blind mask takes for sky keeps its columns."""
+    img, horizon, far_end = open_sea()
+    y = np.full(img.shape[1], horizon + 0.4)
+    y[200:280] = far_end
+    boat = img.copy()
+    top = int(horizon)
+    boat[top - 8 : top, 205:225] = (225, 170, 95)  # beige: eq. (5) ~1.4, between the bounds
+    boat[top : top + 6, 200:240] = (40, 70, 45)  # a dark green hull, below the horizon
+    rows, n = open_horizon(boat, y, tol=0.01, share=0.85, gap=0.01)
+    assert n > 0  # the rest of the stretch takes the line
+    np.testing.assert_array_equal(rows[205:225], y[205:225])
 
 
 def test_open_horizon_lifts_a_stretch_of_a_path_that_is_mostly_there():
