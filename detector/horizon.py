@@ -21,16 +21,18 @@ The step takes the horizon where four things hold:
    columns out of the share. The mask holds :data:`SKY_FILL` of the pixels above its
    end: a pale facade that it takes for sky leaves its windows out.
 2. **``line-robust`` agrees.** Its line lies within ``tol`` of the height (at least
-   :data:`SKY_EDGE_ROWS`) of the sky's end, or the sky runs on below it as above, in
-   ``share`` of the columns (it would rather find a far shore's waterline below a
-   straight skyline, or a glitter field's edge).
+   :data:`SKY_EDGE_ROWS`) of the straight line of 1 in the median column, and of the
+   sky's end, or the sky runs on below it as above, in ``share`` of the columns (it
+   would rather find a far shore's waterline below a straight skyline, or a glitter
+   field's edge).
 3. **The path is below it**, by more than ``gap`` of the height in the median column;
    or, where the path is at the horizon but for stretches (a calm sea whose far band
    is called "not water" under the sun's glitter or towards one side), in stretches at
    least ``run`` of the width wide in which the sky ends on the line: within twice the
    tolerance, and no more than one tolerance above it, but for gaps of
    :data:`SKY_GAP_FRAC` of the width (here the sky of the stricter bound
-   :data:`SKY_MAX_CHROMA`, but for runs of :data:`OPEN_SKY_RUN_FRAC` of the width). A
+   :data:`SKY_MAX_CHROMA`, but in runs of :data:`OPEN_SKY_RUN_FRAC` of the width where
+   the looser one ends nearer the line). A
    boat or buoy that stands above the horizon, down to a cabin a few rows high, keeps
    its columns.
 4. **What it gives to the water is not darker** than the water under the path (by
@@ -83,15 +85,15 @@ SKY_MAX_CHROMA = math.log(3.0)
 #: sun. Without a bound a far band that mirrors such a sky joins it too (an open sea at
 #: 5 deg, 0.8 -> 9.5 px).
 OPEN_SKY_MAX_CHROMA = math.log(8.0)
-#: Where the two masks' ends differ, the columns of a stretch (condition 3) follow the
-#: :data:`OPEN_SKY_MAX_CHROMA` mask only in runs at least this share of the width wide (an
-#: orange sky), and the :data:`SKY_MAX_CHROMA` one elsewhere: a beige cabin over the
-#: horizon is bright and smooth as well, and would take its boat's columns to the sky.
+#: Where the two masks' ends differ, the columns of a stretch (condition 3) may follow
+#: the :data:`OPEN_SKY_MAX_CHROMA` mask only in runs at least this share of the width wide
+#: (an orange sky), and follow the :data:`SKY_MAX_CHROMA` one elsewhere: a beige cabin
+#: over the horizon is bright and smooth as well, and would take its boat's columns.
 OPEN_SKY_RUN_FRAC = 0.1
 #: Tolerances beyond which the sky, where it runs on below the line, counts as agreeing
 #: with it: glitter under the sun or a bright far band that the mask takes for sky, with
-#: nothing standing on the horizon there (a line tilted a few rows above the sky's end
-#: still disagrees).
+#: nothing standing on the horizon there. Only for a line within a tolerance of the
+#: sky's straight end in the median column, so an edge up in the sky is no horizon.
 SKY_RUN_ON_TOLS = 4.0
 #: Least share of the pixels above the sky's end that the sky mask holds: a sky has no
 #: holes (open seas 0.998-1.0, Garda's cumulus skies 0.96-0.97); a pale facade taken for
@@ -213,7 +215,8 @@ def _horizon_at(
     tol_rows, gap_rows = max(tol * height, SKY_EDGE_ROWS), gap * height
     band_rows = max(1, int(round(band * height)))
     # the whole frame's tests on a sky mask with a looser colour bound (an orange sky
-    # towards a low sun), the columns of a stretch on the stricter one (module constants)
+    # towards a low sun); the columns of a stretch on the stricter one but for wide runs
+    # (module constants)
     sky = sky_mask(image, max_chroma=OPEN_SKY_MAX_CHROMA)
     bottom = sky_bottom(sky).astype(np.float64)  # 0: no sky in the column
     # cheap tests first: sky in the columns, without holes above its end, the path well
@@ -235,13 +238,17 @@ def _horizon_at(
     if found.status != "ok":
         return y, 0, None, None
     line = found.model["a"] * x + found.model["b"]
+    # the sky's straight end is that line (the columns that run on below it count as
+    # agreeing only with a line that the others confirm, not with an edge up in the sky)
+    if np.median(np.abs(a * x + b - line)) > tol_rows:
+        return y, 0, None, None
     if _share_on_line(bottom, line, tol_rows, tol_rows) < share:
         return y, 0, None, None
     below = y - line > gap_rows
     stretches = bool(np.nanmedian(y - line) <= gap_rows)
     least_run = max(1, int(round(run * width)))
     if stretches:
-        bottom = _stretch_sky_end(image, bottom, tol_rows)
+        bottom = _stretch_sky_end(image, bottom, line, tol_rows)
         # the path is at the horizon but for stretches: only where the sky reaches down
         # to the line, in runs at least ``run`` of the width. A boat or buoy nearer than
         # the horizon stands above it and keeps its columns, down to a cabin a few rows
@@ -281,14 +288,22 @@ def _horizon_at(
     return np.where(below, line, y), int(below.sum()), ab, below
 
 
-def _stretch_sky_end(image: np.ndarray, open_end: np.ndarray, tol_rows: float) -> np.ndarray:
-    """The sky's end per column for the stretches: :data:`OPEN_SKY_MAX_CHROMA`'s mask's
-    (``open_end``) where it differs from :data:`SKY_MAX_CHROMA`'s by more than ``tol_rows``
-    in runs of :data:`OPEN_SKY_RUN_FRAC` of the width, the stricter mask's elsewhere."""
+def _stretch_sky_end(
+    image: np.ndarray, open_end: np.ndarray, line: np.ndarray, tol_rows: float
+) -> np.ndarray:
+    """The sky's end per column for the stretches, ``(W,)``.
+
+    The :data:`SKY_MAX_CHROMA` mask's end, but in runs of :data:`OPEN_SKY_RUN_FRAC` of
+    the width where it differs from ``open_end`` (the :data:`OPEN_SKY_MAX_CHROMA`
+    mask's) by more than ``tol_rows``, whichever of the two ends is nearer ``line``: the
+    looser one under an orange sky, the stricter one where the looser runs on into warm
+    glitter.
+    """
     strict = sky_bottom(sky_mask(image, max_chroma=SKY_MAX_CHROMA)).astype(np.float64)
     differs = np.abs(strict - open_end) > tol_rows
     wide = _runs_at_least(differs, max(1, int(round(OPEN_SKY_RUN_FRAC * image.shape[1]))))
-    return np.where(differs & ~wide, strict, open_end)
+    nearer = np.abs(open_end - line) < np.abs(strict - line)
+    return np.where(wide & nearer, open_end, strict)
 
 
 def _share_on_line(bottom: np.ndarray, line: np.ndarray, within: float, tol_rows: float) -> float:

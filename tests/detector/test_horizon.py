@@ -161,7 +161,7 @@ def test_open_horizon_where_the_sky_mask_runs_on_into_glitter():
 
 
 def test_open_horizon_keeps_a_boat_whose_beige_cabin_joins_the_sky():
-    """In a stretch, a cabin that the colour-blind mask takes for sky keeps its columns."""
+    """In a stretch, a cabin that the looser mask (log 8) takes for sky keeps its columns."""
     img, horizon, far_end = open_sea()
     y = np.full(img.shape[1], horizon + 0.4)
     y[200:280] = far_end
@@ -264,3 +264,38 @@ def test_a_wide_short_frame_is_tested_as_it_is():
     zoom = 60 / img.shape[0]
     rows, n = open_horizon(wide, np.full(1920, far_end * zoom), tol=0.01, share=0.85, gap=0.01)
     assert n == 1920 and np.median(np.abs(rows - horizon * zoom)) < 0.5
+
+
+def test_open_horizon_refuses_an_edge_up_in_the_sky():
+    """A colour edge high in an orange sky is no horizon, though the sky runs on below it."""
+    img, horizon, far_end = open_sea()
+    img[12:28] = (215, 175, 120)  # eq. (5) ~1.0
+    img[28 : int(horizon)] = (235, 150, 75)  # ~1.7: line-robust takes the edge at row 12
+    y = np.full(img.shape[1], far_end)
+    assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
+
+
+def test_a_stretch_under_warm_glitter_takes_the_line():
+    """The looser mask runs on into the glitter; the stricter one ends on the horizon there."""
+    img, horizon, far_end = open_sea()
+    img[int(horizon) : int(far_end) + 20, 120:240] = (215, 175, 100)
+    y = np.full(img.shape[1], horizon + 0.4)
+    y[120:240] = far_end
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == 120 and np.all(np.abs(rows[120:240] - horizon) < 1.0)
+
+
+def test_a_stretch_under_an_orange_sky_takes_the_line(monkeypatch):
+    """The stretch's columns follow the looser mask where it differs over a wide run."""
+    import detector.horizon as horizon_module
+
+    img, horizon, far_end = open_sea()
+    sky = slice(0, int(horizon))
+    ramp = np.linspace(0.0, 1.0, int(horizon))[:, None, None] ** 2
+    img[sky] = ((1 - ramp) * img[sky] + ramp * np.array([235.0, 140.0, 70.0])).astype(np.uint8)
+    y = np.full(img.shape[1], horizon + 0.4)
+    y[150:250] = far_end
+    rows, n = open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)
+    assert n == 100 and np.all(np.abs(rows[150:250] - horizon) < 1.0)
+    monkeypatch.setattr(horizon_module, "OPEN_SKY_RUN_FRAC", 10.0)  # no run is that wide
+    assert open_horizon(img, y, tol=0.01, share=0.85, gap=0.01)[1] == 0
