@@ -67,6 +67,7 @@ import cv2
 import numpy as np
 
 from .base import get_detector
+from .intrinsic import log_chromaticity, luma
 from .mirror import lmeds_line
 from .sky import sky_bottom, sky_mask
 
@@ -217,7 +218,8 @@ def _horizon_at(
     # the whole frame's tests on a sky mask with a looser colour bound (an orange sky
     # towards a low sun); the columns of a stretch on the stricter one but for wide runs
     # (module constants)
-    sky = sky_mask(image, max_chroma=OPEN_SKY_MAX_CHROMA)
+    planes = {"gray": luma(image), "chroma": log_chromaticity(image)}  # for both masks
+    sky = sky_mask(image, max_chroma=OPEN_SKY_MAX_CHROMA, **planes)
     bottom = sky_bottom(sky).astype(np.float64)  # 0: no sky in the column
     # cheap tests first: sky in the columns, without holes above its end, the path well
     # below that end, which is straight (on at most 128 columns, and within twice the
@@ -248,7 +250,8 @@ def _horizon_at(
     stretches = bool(np.nanmedian(y - line) <= gap_rows)
     least_run = max(1, int(round(run * width)))
     if stretches:
-        bottom = _stretch_sky_end(image, bottom, line, tol_rows)
+        strict_sky = sky_mask(image, max_chroma=SKY_MAX_CHROMA, **planes)
+        bottom = _stretch_sky_end(sky_bottom(strict_sky), bottom, line, tol_rows)
         # the path is at the horizon but for stretches: only where the sky reaches down
         # to the line, in runs at least ``run`` of the width. A boat or buoy nearer than
         # the horizon stands above it and keeps its columns, down to a cabin a few rows
@@ -289,19 +292,19 @@ def _horizon_at(
 
 
 def _stretch_sky_end(
-    image: np.ndarray, open_end: np.ndarray, line: np.ndarray, tol_rows: float
+    strict_end: np.ndarray, open_end: np.ndarray, line: np.ndarray, tol_rows: float
 ) -> np.ndarray:
     """The sky's end per column for the stretches, ``(W,)``.
 
-    The :data:`SKY_MAX_CHROMA` mask's end, but in runs of :data:`OPEN_SKY_RUN_FRAC` of
-    the width where it differs from ``open_end`` (the :data:`OPEN_SKY_MAX_CHROMA`
-    mask's) by more than ``tol_rows``, whichever of the two ends is nearer ``line``: the
-    looser one under an orange sky, the stricter one where the looser runs on into warm
-    glitter.
+    ``strict_end``, the :data:`SKY_MAX_CHROMA` mask's end, but in runs of
+    :data:`OPEN_SKY_RUN_FRAC` of the width where it differs from ``open_end`` (the
+    :data:`OPEN_SKY_MAX_CHROMA` mask's) by more than ``tol_rows``, whichever of the two
+    ends is nearer ``line``: the looser one under an orange sky, the stricter one where
+    the looser runs on into warm glitter.
     """
-    strict = sky_bottom(sky_mask(image, max_chroma=SKY_MAX_CHROMA)).astype(np.float64)
+    strict = strict_end.astype(np.float64)
     differs = np.abs(strict - open_end) > tol_rows
-    wide = _runs_at_least(differs, max(1, int(round(OPEN_SKY_RUN_FRAC * image.shape[1]))))
+    wide = _runs_at_least(differs, max(1, int(round(OPEN_SKY_RUN_FRAC * strict.size))))
     nearer = np.abs(open_end - line) < np.abs(strict - line)
     return np.where(wide & nearer, open_end, strict)
 
