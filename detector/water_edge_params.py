@@ -70,7 +70,9 @@ class WaterEdgeParams:
         Weight of the mirror NCC on calm water, in units of ``band * clip``. 2 (3: the
         medians of ``open-water`` 3.40 -> 2.16 px before step 5d's looser sky bound,
         default 1.58 -> 1.46, ``sunset`` 0.165 -> 0.155, but ``haze`` 0.375 -> 0.42 and
-        ``paper-figures`` 9.29 -> 9.31).
+        ``paper-figures`` 9.29 -> 9.31; on the code of 2026-12-22: the demo 1.043 ->
+        1.020, mean 2.15 -> 1.53, but ``haze`` 0.327 -> 0.354 and ``paper-figures``'
+        mean 10.38 -> 10.52).
     corridor_frac : float
         On calm water the path stays this close to the mirror line. 0.06.
     corridor_reach : float
