@@ -19,8 +19,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .corridor import corridor_mask, own_axis_rows
 from .curve import box_mean_nearest, vertex_shift
-from .robust_search import max_over_rows
 
 
 def mirror_ncc(luma: np.ndarray, depth: int, var_floor: float, cols: int = 1) -> np.ndarray:
@@ -306,69 +306,21 @@ MIRROR_FLOOR_LINE = 0.05
 MIN_LINE_NCC_PIXELS = 128
 
 
-def mirror_corridor(
-    ncc: np.ndarray,
-    ncc_2d: np.ndarray,
-    line: np.ndarray,
-    half_rows: float,
-    reach_rows: float,
-    min_ncc: float,
-) -> np.ndarray:
-    """Boundaries a calm path may take: near the mirror line, and down to an object's own axis.
-
-    A bank mirrors about the mirror line; a hull or buoy nearer the camera meets the water
-    lower in the frame and mirrors about its own foot. So a column may also take the
-    boundaries below the band of ``half_rows`` around the line, down to ``half_rows / 2``
-    under its NCC peak within ``reach_rows`` below the line, where that peak reaches
-    ``min_ncc``, beats the band's best NCC by :data:`OWN_AXIS_MARGIN`, and the 2-D NCC
-    of the row-varying part reaches ``min_ncc`` within 2 rows of it (in the marinas of
-    the renders, the lower edge of a uniform hull's reflection peaked the per-column NCC
-    and not the 2-D one).
-
-    Parameters
-    ----------
-    ncc, ncc_2d : (h + 1, w) ndarray
-        Per-column and 2-D mirror NCC (:func:`mirror_ncc`).
-    line : (w,) ndarray
-        The mirror line, boundary rows.
-    half_rows, reach_rows, min_ncc : float
-
-    Returns
-    -------
-    (h + 1, w) ndarray of bool
-    """
-    if ncc.shape != ncc_2d.shape or line.shape != (ncc.shape[1],):
-        raise ValueError(f"ncc {ncc.shape}, ncc_2d {ncc_2d.shape} and line {line.shape} differ")
-    b = np.arange(ncc.shape[0])[:, None]
-    offset = b - line[None, :]
-    near = np.abs(offset) <= half_rows
-    if reach_rows <= half_rows:
-        return near
-    cols = np.arange(ncc.shape[1])
-    best_near = np.where(near, ncc, -np.inf).max(axis=0)
-    zone = np.where((offset > half_rows) & (offset <= reach_rows), ncc, -np.inf)
-    k = zone.argmax(axis=0)
-    peak = zone[k, cols]
-    around = max_over_rows(ncc_2d, 5)  # the 2-D NCC's largest value within 2 rows
-    own = (peak >= min_ncc) & (peak > best_near + OWN_AXIS_MARGIN) & (around[k, cols] >= min_ncc)
-    below = own[None, :] & (offset > half_rows) & (b <= k[None, :] + max(1.0, half_rows / 2))
-    return near | below
-
-
-#: How much an object's own mirror axis below the corridor must beat the corridor's NCC.
-OWN_AXIS_MARGIN = 0.05
-
-
 def calm_water_test(
     luma: np.ndarray, p
-) -> tuple[np.ndarray, np.ndarray, bool, dict, np.ndarray | None]:
-    """Step 1 of ``water-edge``: ``(ncc, line, calm, fields, corridor)``.
+) -> tuple[np.ndarray, np.ndarray, bool, dict, np.ndarray | None, np.ndarray | None]:
+    """Step 1 of ``water-edge``: ``(ncc, line, calm, fields, corridor, own_rows)``.
 
     The per-column mirror NCC of ``luma`` (working copy, L*), the mirror line (rows per
-    column), whether the water is calm, the model's fields, and on calm water the
-    boundaries the path may take (:func:`mirror_corridor`; ``None`` on chop); ``p``
-    holds the ``WaterEdgeParams`` of :mod:`detector.water_edge`, whose docstring gives
-    tests (a)-(c).
+    column), whether the water is calm, and the model's fields. On calm water also the
+    boundaries the path may take (:func:`detector.corridor.mirror_corridor`; ``None`` on
+    chop), and the objects' own mirror axes (:func:`detector.corridor.own_axis_rows`)
+    where tests (a) or (b) found the line, for the evidence cap of ``water-edge``'s step
+    3. They are ``None`` on chop and where test (c) found the line: its line is the
+    strongest through a facade's floors or moored boats' axes, not necessarily the
+    bank's, and on ``open-water``'s marinas calm by (c) the cap moved frames both ways
+    (by 0.2-0.5 px). ``p`` holds the ``WaterEdgeParams`` of :mod:`detector.water_edge`,
+    whose docstring gives tests (a)-(c).
     """
     rows, cols = luma.shape
     if p.mirror_highpass > 0:
@@ -408,14 +360,15 @@ def calm_water_test(
     # (c) the peaks scatter about several axes (a facade's floors, boats before a quay):
     # the line of the largest median 2-D NCC, among lines with full windows on both sides
     pooled = ncc_depth * window >= MIN_LINE_NCC_PIXELS
+    by_line = False
     if not calm and enough and pooled and p.mirror_min_line_ncc <= 1.0 and rows >= 2 * depth:
         a3, b3, strength_line = strongest_line(ncc_2d, depth, rows - depth)
         model["mirror_line_ncc"] = strength_line
         if strength_line >= p.mirror_min_line_ncc:
-            calm, line = True, a3 * x + b3
-    corridor = None
+            calm, line, by_line = True, a3 * x + b3, True
+    corridor, own_rows = None, None
     if calm:
-        corridor = mirror_corridor(
-            ncc, ncc_2d, line, p.corridor_frac * rows, p.corridor_reach * rows, p.mirror_min_ncc
-        )
-    return ncc, line, bool(calm), model, corridor
+        half = p.corridor_frac * rows
+        own_rows = own_axis_rows(ncc, ncc_2d, line, half, p.corridor_reach * rows, p.mirror_min_ncc)
+        corridor = corridor_mask(ncc.shape, line, half, own_rows)
+    return ncc, line, bool(calm), model, corridor, None if by_line else own_rows

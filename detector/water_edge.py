@@ -41,9 +41,11 @@ Steps (all windows scale with the image: features are computed on a copy
    the mirror NCC, times ``mirror_weight``, is added (where test (b) found the water
    calm, the larger of the per-column and the 2-D NCC), and ``b`` is kept within
    ``corridor_frac * h`` rows of the mirror line (a reflected bank is as "water-like"
-   as the bank itself; only the mirror tells them apart). On chop its positive part is
-   added with the smaller ``chop_mirror_weight``, for the distorted reflections of
-   hulls, which the colour models call "not water".
+   as the bank itself; only the mirror tells them apart), or down to an object's own
+   mirror axis below it; in such a column no boundary's log-ratio term may exceed the
+   axis's (``own_axis_cap``: the calm seeds teach a near hull as water). On chop the
+   NCC's positive part is added with the smaller ``chop_mirror_weight``, for the
+   distorted reflections of hulls, which the colour models call "not water".
 4. **Path**: an exact Viterbi pass (:func:`detector.curve.viterbi_truncated_l1`)
    maximises the evidence with a truncated-L1 step cost: ``lam`` per row of small
    step, at most ``jump`` for any step, so the path can drop down a hull's side.
@@ -144,11 +146,14 @@ def _hypothesis(
     over=None,
     over_cols=None,
     corridor=None,
+    own_rows=None,
 ):
     """Steps 2-5: ``(path, strength, ratio)``, or why there is no path (a string).
 
     ``strength`` is the path's mean evidence as a share of ``2 * band * clip``. On calm
-    water the path keeps to ``corridor`` (boundaries, from step 1). With
+    water the path keeps to ``corridor`` (boundaries, from step 1), and in the columns
+    where ``own_rows`` (step 1) gives an object's own mirror axis, no boundary's band
+    evidence exceeds that axis's (:func:`_capped_at_own_axis`). With
     ``top_land`` the re-fits take their land seeds from the top seed band only (step 5b).
     With ``under`` (a path, chop only) the first fit also takes the two bands under that
     path as land, and the path stays at least a band below it (step 5c); with
@@ -188,7 +193,10 @@ def _hypothesis(
         if water.sum() < MIN_SEED_PIXELS:
             return f"fewer than {MIN_SEED_PIXELS} water seed pixels"
         ratio = water_log_ratio(feats, water, land, p.n_water, p.n_land, clip=p.clip)
-        evidence = band_evidence(ratio, band, p.edge_gap) + mirror_term
+        bands = band_evidence(ratio, band, p.edge_gap)
+        if calm and own_rows is not None:
+            bands = _capped_at_own_axis(bands, own_rows)
+        evidence = bands + mirror_term
         if calm:
             evidence = np.where(outside, evidence - 1e3 * unit, evidence)
         if under is not None:
@@ -206,6 +214,26 @@ def _hypothesis(
     return path, strength, ratio
 
 
+def _capped_at_own_axis(bands: np.ndarray, own_rows: np.ndarray) -> np.ndarray:
+    """``bands`` (boundaries x columns) with each column that has an own axis capped at
+    the band evidence of that axis's row (``own_rows``: -1 where none).
+
+    The calm seeds are the pixels under the mirror line, so a hull nearer than the bank
+    is taught as water, and the boundary along the bank's line above it collects more
+    band evidence than the hull's foot (18-37 more per column on `paper-figures`' lakes
+    with a near boat). With the cap, the band evidence cannot outweigh the mirror there,
+    which is largest at the hull's foot by the axis's definition, while the foot keeps
+    its own band evidence against the neighbouring columns (a buoy unlike the water).
+    """
+    cols = np.flatnonzero(own_rows >= 0)
+    if cols.size == 0:
+        return bands
+    out = bands.copy()
+    at_axis = bands[own_rows[cols], cols]
+    out[:, cols] = np.minimum(bands[:, cols], at_axis[None, :])
+    return out
+
+
 def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     height, width = image.shape[:2]
     # an underexposed frame (a backlit bank at sunset) lifted over the cues' noise floors
@@ -217,8 +245,9 @@ def _water_edge(image: np.ndarray, p: WaterEdgeParams) -> Outcome:
     blur = denoise_sigma(noise * work / width, p.noise_target)
     feats, scale = pixel_features(image, work, noise_blur=blur, noise_share=share)
     rows = feats.shape[0]
-    ncc, line, calm, mirror, corridor = calm_water_test(feats[..., 0], p)
-    res = _hypothesis(feats, ncc, line, calm, p, corridor=corridor)
+    ncc, line, calm, mirror, corridor, own_rows = calm_water_test(feats[..., 0], p)
+    own_rows = own_rows if p.own_axis_cap else None
+    res = _hypothesis(feats, ncc, line, calm, p, corridor=corridor, own_rows=own_rows)
     if isinstance(res, str):
         return not_found(width, res)
     path, strength, ratio = res

@@ -78,9 +78,17 @@ class WaterEdgeParams:
     corridor_reach : float
         On calm water, a column may also go below that corridor, down to an object's own
         mirror axis within this fraction of ``h`` under the line, where both NCCs
-        confirm it (:func:`detector.mirror.mirror_corridor`; at most ``corridor_frac``:
+        confirm it (:func:`detector.corridor.mirror_corridor`; at most ``corridor_frac``:
         off). 0.25 (hulls and buoys nearer than the bank: ``paper-figures`` 8.75 -> 7.11
         px, the demo 1.11 -> 1.08).
+    own_axis_cap : bool
+        On water that tests (a) or (b) find calm, in a column with such an own axis, no
+        boundary's band evidence may exceed the axis's
+        (:func:`detector.water_edge._capped_at_own_axis`): the calm seeds teach a near
+        hull as water, so the bank's line above it out-scored the hull's foot.
+        ``paper-figures`` 4.56 -> 3.56 px (its two lakes with a near boat 7.0 -> 3.4-3.6),
+        ``overcast`` two rivers 1.0-1.05 -> 0.87-0.90, one marina of ``open-water`` 3.91
+        -> 3.29; the demo's 20 deg frame 0.90 -> 0.97. True (False: the ablation).
     chop_mirror_weight : float
         On chop, the positive part of the mirror NCC is added too, with this weight (units
         of ``band * clip``). 0.5: a hull's reflection under it is water, and what tells it
@@ -224,6 +232,7 @@ class WaterEdgeParams:
     mirror_weight: float = 2.0
     corridor_frac: float = 0.06
     corridor_reach: float = 0.25
+    own_axis_cap: bool = True
     chop_mirror_weight: float = 0.5
     refine_radius: float = 3.0
     mirror_reach: float = 5.5

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from detector import detect, mirror
+from detector.corridor import mirror_corridor
 from detector.curve import viterbi_truncated_l1
 from detector.hypotheses import drop_to_water, lift_deep_stretch
 from detector.mirror import (
     calm_water_test,
-    mirror_corridor,
     mirror_line,
     mirror_ncc,
     mirror_ncc_on,
@@ -540,7 +540,7 @@ def test_water_calm_by_the_2d_test_keeps_its_ncc_in_the_evidence():
         feats, scale = pixel_features(image, 320)
         for on in (True, False):
             p = WaterEdgeParams(mirror_2d_evidence=on)
-            ncc, line, calm, model, _ = calm_water_test(feats[..., 0], p)
+            ncc, line, calm, model, _, _ = calm_water_test(feats[..., 0], p)
             assert calm
             cols = np.arange(ncc.shape[1])
             truth_work = np.interp((cols + 0.5) / scale, np.arange(704) + 0.5, truth) * scale
