@@ -219,7 +219,7 @@ def _capped_at_own_axis(bands: np.ndarray, own_rows: np.ndarray) -> np.ndarray:
     the band evidence of that axis's row (``own_rows``: -1 where none).
 
     The calm seeds are the pixels under the mirror line, so a hull nearer than the bank
-    is taught as water, and the boundary along the bank's line above it collects more
+    is taught as water, and an edge above it (the foot of its cabin) collects more
     band evidence than the hull's foot (18-37 more per column on `paper-figures`' lakes
     with a near boat). With the cap, the band evidence cannot outweigh the mirror there,
     which is largest at the hull's foot by the axis's definition, while the foot keeps

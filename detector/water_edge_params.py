@@ -85,7 +85,7 @@ class WaterEdgeParams:
         On water that tests (a) or (b) find calm, in a column with such an own axis, no
         boundary's band evidence may exceed the axis's
         (:func:`detector.water_edge._capped_at_own_axis`): the calm seeds teach a near
-        hull as water, so the bank's line above it out-scored the hull's foot.
+        hull as water, so an edge above it (its cabin's foot) out-scored its foot.
         ``paper-figures`` 4.56 -> 3.56 px (its two lakes with a near boat 7.0 -> 3.4-3.6),
         ``overcast`` two rivers 1.0-1.05 -> 0.87-0.90, one marina of ``open-water`` 3.91
         -> 3.29; the demo's 20 deg frame 0.90 -> 0.97. True (False: the ablation).

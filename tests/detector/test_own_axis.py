@@ -46,7 +46,7 @@ def test_the_corridor_is_the_mask_of_the_own_axes():
 
 
 def test_band_evidence_is_capped_at_the_own_axis():
-    # column 1: the hull was taught as water, so the bank's line (20) above it has more
+    # column 1: the hull was taught as water, so an edge near the line (20) above it has more
     # band evidence (10) than the hull's foot (4), more than the mirror term gives back
     ncc, ncc_2d, line = ncc_tables()
     bands = np.zeros((61, 3))
