@@ -35,6 +35,21 @@ def test_own_axis_rows_marks_only_a_confirmed_axis_below_the_corridor():
         own_axis_rows(ncc, ncc_2d[:, :2], line, 4.0, 15.0, 0.5)
 
 
+def test_the_calm_corridor_reaches_down_to_an_own_mirror_axis():
+    ncc, ncc_2d, line = ncc_tables()
+    corridor = mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)
+    band = np.abs(np.arange(61) - 20.0) <= 4.0
+    assert np.array_equal(corridor[:, 0], band) and np.array_equal(corridor[:, 2], band)
+    # column 1: the band, then down to 2 rows under the own axis
+    assert np.array_equal(np.flatnonzero(corridor[:, 1]), np.arange(16, 33))
+    # an axis beyond the reach, or one that does not beat the band's NCC, extends nothing
+    assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 9.0, 0.5)[:, 1], band)
+    ncc[20, 1] = 0.88
+    assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)[:, 1], band)
+    with pytest.raises(ValueError, match="differ"):
+        mirror_corridor(ncc, ncc_2d[:, :2], line, 4.0, 15.0, 0.5)
+
+
 def test_the_corridor_is_the_mask_of_the_own_axes():
     ncc, ncc_2d, line = ncc_tables()
     own = own_axis_rows(ncc, ncc_2d, line, 4.0, 15.0, 0.5)

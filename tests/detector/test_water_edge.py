@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from detector import detect, mirror
-from detector.corridor import mirror_corridor
 from detector.curve import viterbi_truncated_l1
 from detector.hypotheses import drop_to_water, lift_deep_stretch
 from detector.mirror import (
@@ -588,31 +587,6 @@ def test_a_flat_hull_on_calm_water_takes_its_colour_step(seed):
     assert np.median(err_on[hull]) < 0.8 < 2.0 < np.median(err_off[hull])
     assert np.median(err_on[~hull]) == pytest.approx(np.median(err_off[~hull]), abs=0.02)
     assert np.median(err_on[~hull]) < 0.3
-
-
-def test_the_calm_corridor_reaches_down_to_an_own_mirror_axis():
-    # 3 columns, mirror line at boundary 20, band of 4 rows. Column 0: a bank, its NCC
-    # peak on the line; column 1: a hull whose own axis at 30 peaks both NCCs (0.9 and
-    # 0.7) above the band's best (0.6); column 2: the per-column NCC alone peaks at 30 (a
-    # uniform hull's reflection edge), the 2-D NCC does not confirm it
-    ncc = np.zeros((61, 3))
-    ncc[20, :] = [0.9, 0.6, 0.6]
-    ncc[30, 1:] = 0.9
-    ncc_2d = np.zeros_like(ncc)
-    ncc_2d[31, 1] = 0.7  # within 2 rows of the peak
-    ncc_2d[30, 2] = 0.3
-    line = np.full(3, 20.0)
-    corridor = mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)
-    band = np.abs(np.arange(61) - 20.0) <= 4.0
-    assert np.array_equal(corridor[:, 0], band) and np.array_equal(corridor[:, 2], band)
-    # column 1: the band, then down to 2 rows under the own axis
-    assert np.array_equal(np.flatnonzero(corridor[:, 1]), np.arange(16, 33))
-    # an axis beyond the reach, or one that does not beat the band's NCC, extends nothing
-    assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 9.0, 0.5)[:, 1], band)
-    ncc[20, 1] = 0.88
-    assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)[:, 1], band)
-    with pytest.raises(ValueError, match="differ"):
-        mirror_corridor(ncc, ncc_2d[:, :2], line, 4.0, 15.0, 0.5)
 
 
 def test_the_calm_refinement_reaches_a_hulls_contact_beyond_its_radius():
