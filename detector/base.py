@@ -202,6 +202,14 @@ class MethodSpec:
                 f"unknown parameter(s) for method {self.name!r}: {', '.join(unknown)}; "
                 f"known: {', '.join(sorted(names))}"
             )
+        switches = {f.name for f in dataclasses.fields(self.params_cls) if f.type in ("bool", bool)}
+        for name in sorted(switches & set(overrides)):
+            # a string such as "False" is truthy: refuse it rather than run with the switch on
+            if not isinstance(overrides[name], (bool, np.bool_)):
+                raise ValueError(
+                    f"parameter {name!r} of method {self.name!r} must be a bool (true or "
+                    f"false on the command line), got {overrides[name]!r}"
+                )
         params = self.params_cls(**{**self.defaults, **overrides})
         if not overrides:
             _DEFAULT_PARAMS[self.name] = (self, params)

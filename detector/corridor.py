@@ -33,7 +33,7 @@ def own_axis_rows(
     Parameters
     ----------
     ncc, ncc_2d : (h + 1, w) ndarray
-        Per-column and 2-D mirror NCC (:func:`mirror_ncc`).
+        Per-column and 2-D mirror NCC (:func:`detector.mirror.mirror_ncc`).
     line : (w,) ndarray
         The mirror line, boundary rows.
     half_rows, reach_rows, min_ncc : float

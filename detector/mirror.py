@@ -316,7 +316,7 @@ def calm_water_test(
     boundaries the path may take (:func:`detector.corridor.mirror_corridor`; ``None`` on
     chop), and the objects' own mirror axes (:func:`detector.corridor.own_axis_rows`)
     where tests (a) or (b) found the line, for the evidence cap of ``water-edge``'s step
-    3. They are ``None`` on chop and where test (c) found the line: its line is the
+    3. The own axes are ``None`` on chop and where test (c) found the line: its line is the
     strongest through a facade's floors or moored boats' axes, not necessarily the
     bank's, and on ``open-water``'s marinas calm by (c) the cap moved frames both ways
     (by 0.2-0.5 px). ``p`` holds the ``WaterEdgeParams`` of :mod:`detector.water_edge`,

@@ -42,8 +42,9 @@ Steps (all windows scale with the image: features are computed on a copy
    calm, the larger of the per-column and the 2-D NCC), and ``b`` is kept within
    ``corridor_frac * h`` rows of the mirror line (a reflected bank is as "water-like"
    as the bank itself; only the mirror tells them apart), or down to an object's own
-   mirror axis below it; in such a column no boundary's log-ratio term may exceed the
-   axis's (``own_axis_cap``: the calm seeds teach a near hull as water). On chop the
+   mirror axis below it; in such a column no boundary's band evidence may exceed the
+   axis's (``own_axis_cap``, where tests (a) or (b) found the water calm: the calm
+   seeds teach a near hull as water). On chop the
    NCC's positive part is added with the smaller ``chop_mirror_weight``, for the
    distorted reflections of hulls, which the colour models call "not water".
 4. **Path**: an exact Viterbi pass (:func:`detector.curve.viterbi_truncated_l1`)

@@ -90,6 +90,8 @@ def test_missing_file_exits_2_and_writes_nothing(tmp_path, capsys, frame):
     [
         (["--method", "nope"], "unknown method 'nope'"),
         (["--param", "bogus=1"], "unknown parameter"),
+        # "False" is not JSON, so it arrives as a (truthy) string and must be refused
+        (["--method", "water-edge", "--param", "own_axis_cap=False"], "must be a bool"),
         (["--param", "novalue"], "KEY=VALUE"),
         (["--bogus-flag"], "unrecognized arguments"),
     ],

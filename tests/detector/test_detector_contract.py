@@ -93,6 +93,11 @@ def test_bad_parameters():
         detect(img, "wei2018", eps1=3.0, eps2=2.0)
     with pytest.raises(ValueError, match="background"):
         detect(img, "line-global", background="sky")
+    # a switch takes a bool only: the string "False" would be truthy, 0 is ambiguous
+    for bad in ("False", "no", 0):
+        with pytest.raises(ValueError, match="'remove_sky' of method 'line-robust' must be a bool"):
+            detect(img, "line-robust", remove_sky=bad)
+    assert detect(img, "line-robust", remove_sky=np.bool_(False)).method == "line-robust"
     with pytest.raises(ValueError, match="L0"):
         detect(img, "wei2018", L0=(1.0,))
 
