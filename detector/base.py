@@ -195,14 +195,15 @@ class MethodSpec:
             cached = _DEFAULT_PARAMS.get(self.name)
             if cached is not None and cached[0] is self:
                 return cached[1]
-        names = {f.name for f in dataclasses.fields(self.params_cls)}
+        fields = dataclasses.fields(self.params_cls)
+        names = {f.name for f in fields}
         unknown = sorted(set(overrides) - names)
         if unknown:
             raise ValueError(
                 f"unknown parameter(s) for method {self.name!r}: {', '.join(unknown)}; "
                 f"known: {', '.join(sorted(names))}"
             )
-        switches = {f.name for f in dataclasses.fields(self.params_cls) if f.type in ("bool", bool)}
+        switches = {f.name for f in fields if f.type in ("bool", bool)}
         for name in sorted(switches & set(overrides)):
             # a string such as "False" is truthy: refuse it rather than run with the switch on
             if not isinstance(overrides[name], (bool, np.bool_)):

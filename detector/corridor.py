@@ -73,22 +73,5 @@ def corridor_mask(
     return near | below
 
 
-def mirror_corridor(
-    ncc: np.ndarray,
-    ncc_2d: np.ndarray,
-    line: np.ndarray,
-    half_rows: float,
-    reach_rows: float,
-    min_ncc: float,
-) -> np.ndarray:
-    """Boundaries a calm path may take: near the mirror line, and down to an object's own axis.
-
-    :func:`corridor_mask` of :func:`own_axis_rows` (the same parameters), ``(h + 1, w)``
-    bool.
-    """
-    own_rows = own_axis_rows(ncc, ncc_2d, line, half_rows, reach_rows, min_ncc)
-    return corridor_mask(ncc.shape, line, half_rows, own_rows)
-
-
 #: How much an object's own mirror axis below the corridor must beat the corridor's NCC.
 OWN_AXIS_MARGIN = 0.05

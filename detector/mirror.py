@@ -313,7 +313,7 @@ def calm_water_test(
 
     The per-column mirror NCC of ``luma`` (working copy, L*), the mirror line (rows per
     column), whether the water is calm, and the model's fields. On calm water also the
-    boundaries the path may take (:func:`detector.corridor.mirror_corridor`; ``None`` on
+    boundaries the path may take (:func:`detector.corridor.corridor_mask`; ``None`` on
     chop), and the objects' own mirror axes (:func:`detector.corridor.own_axis_rows`)
     where tests (a) or (b) found the line, for the evidence cap of ``water-edge``'s step
     3. The own axes are ``None`` on chop and where test (c) found the line: its line is the

@@ -78,7 +78,7 @@ class WaterEdgeParams:
     corridor_reach : float
         On calm water, a column may also go below that corridor, down to an object's own
         mirror axis within this fraction of ``h`` under the line, where both NCCs
-        confirm it (:func:`detector.corridor.mirror_corridor`; at most ``corridor_frac``:
+        confirm it (:func:`detector.corridor.own_axis_rows`; at most ``corridor_frac``:
         off). 0.25 (hulls and buoys nearer than the bank: ``paper-figures`` 8.75 -> 7.11
         px, the demo 1.11 -> 1.08).
     own_axis_cap : bool

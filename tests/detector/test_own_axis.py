@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from detector.corridor import corridor_mask, mirror_corridor, own_axis_rows
+from detector.corridor import corridor_mask, own_axis_rows
 from detector.water_edge import _capped_at_own_axis
 
 
@@ -19,6 +19,12 @@ def ncc_tables():
     ncc_2d[31, 1] = 0.7  # within 2 rows of the peak
     ncc_2d[30, 2] = 0.3
     return ncc, ncc_2d, np.full(3, 20.0)
+
+
+def calm_corridor(ncc, ncc_2d, line, half_rows, reach_rows, min_ncc):
+    """The calm corridor as :func:`detector.mirror.calm_water_test` builds it."""
+    own = own_axis_rows(ncc, ncc_2d, line, half_rows, reach_rows, min_ncc)
+    return corridor_mask(ncc.shape, line, half_rows, own)
 
 
 def test_own_axis_rows_marks_only_a_confirmed_axis_below_the_corridor():
@@ -37,27 +43,17 @@ def test_own_axis_rows_marks_only_a_confirmed_axis_below_the_corridor():
 
 def test_the_calm_corridor_reaches_down_to_an_own_mirror_axis():
     ncc, ncc_2d, line = ncc_tables()
-    corridor = mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)
+    corridor = calm_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)
     band = np.abs(np.arange(61) - 20.0) <= 4.0
     assert np.array_equal(corridor[:, 0], band) and np.array_equal(corridor[:, 2], band)
     # column 1: the band, then down to 2 rows under the own axis
     assert np.array_equal(np.flatnonzero(corridor[:, 1]), np.arange(16, 33))
     # an axis beyond the reach, or one that does not beat the band's NCC, extends nothing
-    assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 9.0, 0.5)[:, 1], band)
+    assert np.array_equal(calm_corridor(ncc, ncc_2d, line, 4.0, 9.0, 0.5)[:, 1], band)
     ncc[20, 1] = 0.88
-    assert np.array_equal(mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)[:, 1], band)
+    assert np.array_equal(calm_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5)[:, 1], band)
     with pytest.raises(ValueError, match="differ"):
-        mirror_corridor(ncc, ncc_2d[:, :2], line, 4.0, 15.0, 0.5)
-
-
-def test_the_corridor_is_the_mask_of_the_own_axes():
-    ncc, ncc_2d, line = ncc_tables()
-    own = own_axis_rows(ncc, ncc_2d, line, 4.0, 15.0, 0.5)
-    corridor = corridor_mask(ncc.shape, line, 4.0, own)
-    assert np.array_equal(corridor, mirror_corridor(ncc, ncc_2d, line, 4.0, 15.0, 0.5))
-    # the band around the line, then down to 2 rows (half the band) under the axis
-    assert np.array_equal(np.flatnonzero(corridor[:, 1]), np.arange(16, 33))
-    assert np.array_equal(np.flatnonzero(corridor[:, 0]), np.arange(16, 25))
+        calm_corridor(ncc, ncc_2d[:, :2], line, 4.0, 15.0, 0.5)
 
 
 def test_band_evidence_is_capped_at_the_own_axis():
